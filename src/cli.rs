@@ -1,0 +1,192 @@
+//! The verbs of the command-line tool, as library functions returning their JSON output.
+
+use serde::Serialize;
+
+use crate::kernel::{RotationRule, Simulation};
+use crate::scene::{Scene, SceneError};
+
+/// Which integrator a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Engine {
+    /// The standalone kernel integrator.
+    Kernel,
+    /// Rapier, f64.
+    Rapier,
+    /// Rapier, f32.
+    RapierF32,
+}
+
+/// An error of a CLI verb.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// The scene is invalid.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// The requested engine is not available in this build.
+    #[error("engine {0} is not available in this build")]
+    EngineUnavailable(&'static str),
+    /// The run produced a non-finite number.
+    #[error("{0}")]
+    NonFinite(String),
+}
+
+/// Forces output of one body.
+#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq)]
+pub struct BodyForce {
+    /// Force x.
+    pub fx: f64,
+    /// Force y.
+    pub fy: f64,
+    /// Torque z.
+    pub tz: f64,
+}
+
+/// Output of `forces`.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct ForcesOutput {
+    /// Total pair energy.
+    pub pe: f64,
+    /// Per body, input order.
+    pub bodies: Vec<BodyForce>,
+}
+
+/// One body of a snapshot.
+#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq)]
+pub struct BodySnapshot {
+    /// Centre.
+    pub center: [f64; 2],
+    /// Continuous angle.
+    pub theta: f64,
+    /// Synchronised velocity.
+    pub velocity: [f64; 2],
+    /// Angular velocity.
+    pub omega: f64,
+}
+
+/// One snapshot of `run`.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct Snapshot {
+    /// Step number.
+    pub step: u64,
+    /// step · dt.
+    pub time: f64,
+    /// Pair energy.
+    pub pe: f64,
+    /// Kinetic energy of the non-fixed bodies.
+    pub ke: f64,
+    /// Bodies, input order.
+    pub bodies: Vec<BodySnapshot>,
+}
+
+/// Output of `run`.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct RunOutput {
+    /// Snapshots: step 0, every `snapshot_every`, and the last step.
+    pub snapshots: Vec<Snapshot>,
+}
+
+fn check_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(), CliError> {
+    if values.into_iter().all(f64::is_finite) {
+        Ok(())
+    } else {
+        Err(CliError::NonFinite(format!(
+            "{what} produced a non-finite value (the state blew up: reduce dt?)"
+        )))
+    }
+}
+
+/// Kernel forces of a scene as given.
+pub fn forces_of(scene: &Scene) -> ForcesOutput {
+    let mut field = scene.force_field(0.0);
+    let poses: Vec<_> = scene
+        .states
+        .iter()
+        .map(|s| crate::kernel::Pose::at(s.center))
+        .collect();
+    let twists: Vec<_> = scene
+        .states
+        .iter()
+        .map(|s| crate::kernel::Twist {
+            velocity: s.velocity,
+            omega: s.omega,
+        })
+        .collect();
+    let f = field.compute(&poses, &twists);
+    ForcesOutput {
+        pe: f.energy,
+        bodies: f
+            .force
+            .iter()
+            .zip(&f.torque)
+            .map(|(f, &t)| BodyForce {
+                fx: f.x,
+                fy: f.y,
+                tz: t,
+            })
+            .collect(),
+    }
+}
+
+/// `rapier-dem forces SCENE.json`.
+pub fn forces(path: &str) -> Result<String, CliError> {
+    let scene = Scene::from_path(path)?;
+    let out = forces_of(&scene);
+    check_finite(
+        "forces",
+        std::iter::once(out.pe).chain(out.bodies.iter().flat_map(|b| [b.fx, b.fy, b.tz])),
+    )?;
+    Ok(serde_json::to_string(&out).expect("plain data serialises"))
+}
+
+/// A snapshot of a kernel simulation.
+pub fn snapshot(sim: &Simulation) -> Snapshot {
+    Snapshot {
+        step: sim.step_count(),
+        time: sim.time(),
+        pe: sim.pair_energy(),
+        ke: sim.kinetic_energy(),
+        bodies: sim
+            .states()
+            .iter()
+            .map(|s| BodySnapshot {
+                center: [s.center.x, s.center.y],
+                theta: s.theta,
+                velocity: [s.velocity.x, s.velocity.y],
+                omega: s.omega,
+            })
+            .collect(),
+    }
+}
+
+/// Runs a kernel simulation and collects the snapshots of the `run` contract.
+pub fn run_kernel(scene: &Scene, steps: u64, dt: f64, every: u64, rotation: RotationRule) -> RunOutput {
+    let mut sim = scene.simulation(dt, rotation);
+    let mut snapshots = vec![snapshot(&sim)];
+    for n in 1..=steps {
+        sim.step();
+        if n % every == 0 || n == steps {
+            snapshots.push(snapshot(&sim));
+        }
+    }
+    RunOutput { snapshots }
+}
+
+/// `rapier-dem run SCENE.json --engine ...`.
+pub fn run(path: &str, engine: Engine) -> Result<String, CliError> {
+    let scene = Scene::from_path(path)?;
+    let spec = scene.run_spec(path)?;
+    let out = match engine {
+        Engine::Kernel => run_kernel(&scene, spec.steps, spec.dt, spec.snapshot_every, RotationRule::Richardson),
+        Engine::Rapier => return Err(CliError::EngineUnavailable("rapier (not yet available)")),
+        Engine::RapierF32 => return Err(CliError::EngineUnavailable("rapier-f32 (not yet available)")),
+    };
+    check_finite(
+        "run",
+        out.snapshots.iter().flat_map(|s| {
+            [s.pe, s.ke].into_iter().chain(s.bodies.iter().flat_map(|b| {
+                [b.center[0], b.center[1], b.theta, b.velocity[0], b.velocity[1], b.omega]
+            }))
+        }),
+    )?;
+    Ok(serde_json::to_string(&out).expect("plain data serialises"))
+}

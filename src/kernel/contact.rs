@@ -1,0 +1,143 @@
+//! Contact geometry, one function per contact kind: disk–disk, vertex–vertex, vertex–edge.
+//!
+//! These functions only measure; what a law does with the measurement lives in the
+//! model modules (e.g. [`super::lammps2025`]).
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+/// Kind of a pair interaction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum ContactKind {
+    /// Two disks, centre to centre.
+    DiskDisk,
+    /// A vertex of one body against a vertex of the other.
+    VertexVertex,
+    /// A vertex of one body against the interior of an edge of the other.
+    VertexEdge,
+}
+
+/// One interaction of the last force evaluation, for inspection and drawing force chains.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactRecord {
+    /// Kind of interaction.
+    pub kind: ContactKind,
+    /// Body owning `point_a` (the vertex owner for vertex–edge).
+    pub body_a: usize,
+    /// The other body.
+    pub body_b: usize,
+    /// Point on body a's centerline (vertex, or disk centre).
+    pub point_a: Vector2<f64>,
+    /// Point on body b's centerline (vertex, foot point on the edge, or disk centre).
+    pub point_b: Vector2<f64>,
+    /// Surface separation R (negative = overlap).
+    pub separation: f64,
+    /// Scalar normal-law force f(R), positive repulsive, before any scaling.
+    pub normal_law: f64,
+    /// Normal part of the force applied on body a (zero if not applied).
+    pub force_normal: Vector2<f64>,
+    /// Tangential part of the force applied on body a (zero if not applied).
+    pub force_tangential: Vector2<f64>,
+    /// Whether the force was applied (the 2025 law drops some interactions).
+    pub applied: bool,
+}
+
+/// Surface measurement between two centerline points: δ = a − b, its length, and R.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gap {
+    /// δ = point on the first body − point on the second.
+    pub delta: Vector2<f64>,
+    /// |δ|.
+    pub dist: f64,
+    /// Surface separation |δ| − (rr_a + rr_b).
+    pub separation: f64,
+}
+
+/// Disk–disk: centre to centre.
+#[inline]
+pub fn disk_disk(x_i: Vector2<f64>, x_j: Vector2<f64>, contact_dist: f64) -> Gap {
+    vertex_vertex(x_i, x_j, contact_dist)
+}
+
+/// Vertex–vertex: vertex `p_a` against vertex `p_b`, `contact_dist` = rr_a + rr_b.
+#[inline]
+pub fn vertex_vertex(p_a: Vector2<f64>, p_b: Vector2<f64>, contact_dist: f64) -> Gap {
+    let delta = p_a - p_b;
+    let dist = delta.norm();
+    Gap {
+        delta,
+        dist,
+        separation: dist - contact_dist,
+    }
+}
+
+/// Which feature of an edge (P1, P2) a vertex interacts with (LAMMPS 2025 rule).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EdgeFeature {
+    /// Out of range.
+    None,
+    /// The interior of the edge, at foot point `foot` (on the centerline).
+    Interior {
+        /// Foot point h of the vertex on the edge's line.
+        foot: Vector2<f64>,
+        /// Distance |p − h| to the edge's infinite line.
+        dist: f64,
+    },
+    /// The first end vertex P1, within reach.
+    Start,
+    /// The second end vertex P2, within reach.
+    End,
+}
+
+/// Vertex–edge classification as the 2025 binary does it.
+///
+/// Distance to the edge's *infinite line* first (out of reach beyond `contact_dist + cutoff`),
+/// then the edge parameter t from one coordinate: the first of x, y whose edge component exceeds
+/// `eps_rmin` in magnitude (this coordinate choice decides end cases to the last bit). For an edge
+/// shorter than that in both coordinates LAMMPS reads an uninitialised value; we use the
+/// exact projection parameter instead (documented behaviour). t in [0, 1] is the interior;
+/// beyond the ends, the end vertex if it is within `contact_dist + cutoff`.
+#[inline]
+pub fn vertex_edge(
+    p: Vector2<f64>,
+    p1: Vector2<f64>,
+    p2: Vector2<f64>,
+    contact_dist: f64,
+    cutoff: f64,
+    eps_rmin: f64,
+) -> EdgeFeature {
+    let u = p - p1;
+    let w = p2 - p1;
+    let len = w.norm();
+    if len <= 0.0 {
+        return EdgeFeature::None;
+    }
+    let m = u.dot(&w) / len;
+    let w_hat = w / len;
+    let foot = p1 + w_hat * m;
+    let dist = (foot - p).norm();
+    let reach = contact_dist + cutoff;
+    if dist > reach {
+        return EdgeFeature::None;
+    }
+    let t = if w.x.abs() > eps_rmin {
+        (foot.x - p1.x) / w.x
+    } else if w.y.abs() > eps_rmin {
+        (foot.y - p1.y) / w.y
+    } else {
+        m / len
+    };
+    if (0.0..=1.0).contains(&t) {
+        EdgeFeature::Interior { foot, dist }
+    } else if t < 0.0 {
+        if (p - p1).norm() <= reach {
+            EdgeFeature::Start
+        } else {
+            EdgeFeature::None
+        }
+    } else if (p - p2).norm() <= reach {
+        EdgeFeature::End
+    } else {
+        EdgeFeature::None
+    }
+}

@@ -1,0 +1,197 @@
+//! All pairs of a state: per-body force and torque sums, total energy, contact list.
+
+use nalgebra::Vector2;
+
+use super::body::{rotate_vertex, Body, Pose, Twist};
+use super::contact::ContactRecord;
+use super::lammps2025::{self, PairBody, PairScratch};
+use super::neighbor::VerletList;
+use super::params::{CoeffTable, Model, PairStyle};
+
+/// Output of one force evaluation, bodies in input order.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Forces {
+    /// Force on each body.
+    pub force: Vec<Vector2<f64>>,
+    /// Torque on each body (about its centre, +z).
+    pub torque: Vec<f64>,
+    /// Total pair energy (LAMMPS `compute pe` of the pair style).
+    pub energy: f64,
+    /// Every interaction, when contact recording is on.
+    pub contacts: Vec<ContactRecord>,
+}
+
+/// The force stage of the kernel: static body data in flat arrays, a Verlet list and the
+/// scratch of the pair loop, all reused from one evaluation to the next.
+///
+/// Bodies are given once with their *reference* angles; poses then rotate that layout.
+#[derive(Debug, Clone)]
+pub struct ForceField {
+    /// Force law.
+    pub model: Model,
+    /// Global pair-style parameters.
+    pub style: PairStyle,
+    /// Per type pair coefficients.
+    pub coeffs: CoeffTable,
+    /// Whether [`Forces::contacts`] is filled.
+    pub record_contacts: bool,
+    rounded: Vec<f64>,
+    enclosing: Vec<f64>,
+    reach: Vec<f64>,
+    body_type: Vec<u32>,
+    vertex_start: Vec<u32>,
+    reference: Vec<Vector2<f64>>,
+    // per-evaluation scratch
+    world: Vec<Vector2<f64>>,
+    centers: Vec<Vector2<f64>>,
+    neighbors: VerletList,
+    scratch: PairScratch,
+    forces: Forces,
+}
+
+impl ForceField {
+    /// A force field for `bodies`, whose vertices are laid out at `reference_theta` (one angle
+    /// per body; poses rotate relative to it). `skin` is the Verlet skin.
+    pub fn new(
+        model: Model,
+        style: PairStyle,
+        coeffs: CoeffTable,
+        bodies: &[Body],
+        reference_theta: &[f64],
+        skin: f64,
+    ) -> Self {
+        let mut ff = Self {
+            model,
+            style,
+            coeffs,
+            record_contacts: false,
+            rounded: Vec::with_capacity(bodies.len()),
+            enclosing: Vec::with_capacity(bodies.len()),
+            reach: Vec::with_capacity(bodies.len()),
+            body_type: Vec::with_capacity(bodies.len()),
+            vertex_start: Vec::with_capacity(bodies.len() + 1),
+            reference: Vec::new(),
+            world: Vec::new(),
+            centers: Vec::with_capacity(bodies.len()),
+            neighbors: VerletList::new(skin),
+            scratch: PairScratch::default(),
+            forces: Forces::default(),
+        };
+        ff.vertex_start.push(0);
+        for (k, b) in bodies.iter().enumerate() {
+            let theta = reference_theta.get(k).copied().unwrap_or(0.0);
+            let s = &b.shape;
+            ff.rounded.push(s.rounded_radius);
+            ff.reach.push(s.bounding_radius());
+            ff.body_type.push(b.body_type);
+            ff.reference
+                .extend(s.vertices.iter().map(|&v| rotate_vertex(v, theta)));
+            // LAMMPS measures `er` on the data-file (reference) coordinates.
+            let start = *ff.vertex_start.last().unwrap() as usize;
+            let er = if s.is_disk() {
+                s.rounded_radius
+            } else {
+                ff.reference[start..].iter().map(|v| v.norm()).fold(0.0, f64::max)
+            };
+            ff.enclosing.push(er);
+            ff.vertex_start.push(ff.reference.len() as u32);
+        }
+        ff.world.resize(ff.reference.len(), Vector2::zeros());
+        ff
+    }
+
+    /// Number of bodies.
+    pub fn len(&self) -> usize {
+        self.rounded.len()
+    }
+
+    /// True if there are no bodies.
+    pub fn is_empty(&self) -> bool {
+        self.rounded.is_empty()
+    }
+
+    /// The Verlet list (for inspection: builds, pairs).
+    pub fn neighbors(&self) -> &VerletList {
+        &self.neighbors
+    }
+
+    /// Space-frame vertex positions of body `k` from the last evaluation.
+    pub fn world_vertices(&self, k: usize) -> &[Vector2<f64>] {
+        &self.world[self.vertex_start[k] as usize..self.vertex_start[k + 1] as usize]
+    }
+
+    /// Forces of the last evaluation.
+    pub fn forces(&self) -> &Forces {
+        &self.forces
+    }
+
+    /// Computes all pair forces for the given poses and velocities (one each per body).
+    pub fn compute(&mut self, poses: &[Pose], twists: &[Twist]) -> &Forces {
+        let n = self.len();
+        debug_assert_eq!(poses.len(), n);
+        debug_assert_eq!(twists.len(), n);
+        let n = n.min(poses.len()).min(twists.len());
+        // §2.1: space-frame vertices once per evaluation, p = x + R·b.
+        self.centers.clear();
+        for (k, pose) in poses.iter().enumerate().take(n) {
+            self.centers.push(pose.center);
+            let (c, s) = (pose.rot.x, pose.rot.y);
+            let range = self.vertex_start[k] as usize..self.vertex_start[k + 1] as usize;
+            for (w, r) in self.world[range.clone()].iter_mut().zip(&self.reference[range]) {
+                let d = Vector2::new(c * r.x - s * r.y, s * r.x + c * r.y);
+                *w = pose.center + d;
+            }
+        }
+        self.neighbors
+            .update(&self.centers, &self.reach[..n], self.style.cutoff);
+        let f = &mut self.forces;
+        f.force.clear();
+        f.force.resize(n, Vector2::zeros());
+        f.torque.clear();
+        f.torque.resize(n, 0.0);
+        f.energy = 0.0;
+        f.contacts.clear();
+        for &(i, j) in self.neighbors.pairs() {
+            let (i, j) = (i as usize, j as usize);
+            let bi = pair_body(i, &self.centers, &self.world, &self.vertex_start, &self.rounded, &self.enclosing, twists);
+            let bj = pair_body(j, &self.centers, &self.world, &self.vertex_start, &self.rounded, &self.enclosing, twists);
+            let coeff = self.coeffs.get(self.body_type[i], self.body_type[j]);
+            let records = if self.record_contacts {
+                Some(&mut f.contacts)
+            } else {
+                None
+            };
+            let r = match self.model {
+                Model::Lammps2025 => {
+                    lammps2025::evaluate_pair(&bi, &bj, &self.style, &coeff, &mut self.scratch, records)
+                }
+            };
+            f.force[i] += r.force_i;
+            f.torque[i] += r.torque_i;
+            f.force[j] += r.force_j;
+            f.torque[j] += r.torque_j;
+            f.energy += r.energy;
+        }
+        &self.forces
+    }
+}
+
+fn pair_body<'a>(
+    k: usize,
+    centers: &[Vector2<f64>],
+    world: &'a [Vector2<f64>],
+    vertex_start: &[u32],
+    rounded: &[f64],
+    enclosing: &[f64],
+    twists: &[Twist],
+) -> PairBody<'a> {
+    PairBody {
+        index: k,
+        center: centers[k],
+        verts: &world[vertex_start[k] as usize..vertex_start[k + 1] as usize],
+        rr: rounded[k],
+        er: enclosing[k],
+        velocity: twists[k].velocity,
+        omega: twists[k].omega,
+    }
+}

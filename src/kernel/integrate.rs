@@ -1,0 +1,236 @@
+//! Time integration as LAMMPS `fix nve/body` + `fix enforce2d` do it, in 2D.
+
+use nalgebra::Vector2;
+
+use super::body::{Body, BodyState, Pose, Twist};
+use super::forces::{ForceField, Forces};
+
+/// How orientations advance each step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RotationRule {
+    /// LAMMPS's Richardson quaternion update reduced exactly to 2D (not an exact rotation by
+    /// ω·dt; the error is O((ω·dt)³)).
+    #[default]
+    Richardson,
+    /// Rapier 0.36's linearised rotation: the unit complex z ← normalize(z·(1 + i·ω·dt)), a turn
+    /// by atan(ω·dt).
+    Linearized,
+}
+
+/// A kernel run: bodies, their states and the force field, stepped by velocity Verlet with
+/// half-step velocities in the damping, exactly as LAMMPS `fix nve/body`.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    /// Static bodies.
+    pub bodies: Vec<Body>,
+    /// The force stage.
+    pub field: ForceField,
+    /// Time step.
+    pub dt: f64,
+    /// Gravity (acceleration) on every non-fixed body.
+    pub gravity: Vector2<f64>,
+    /// Orientation rule.
+    pub rotation: RotationRule,
+    step: u64,
+    poses: Vec<Pose>,
+    twists: Vec<Twist>,
+    /// Half-angle rotor (cos φ/2, sin φ/2) of the Richardson rule.
+    rotor: Vec<Vector2<f64>>,
+    theta0: Vec<f64>,
+    /// Unwrapped rotation φ since the start.
+    phi: Vec<f64>,
+    /// Angular momentum about z (LAMMPS integrates L, not ω).
+    angmom: Vec<f64>,
+    force: Vec<Vector2<f64>>,
+    torque: Vec<f64>,
+    energy: f64,
+}
+
+impl Simulation {
+    /// Starts a run from `states`; `field` must have been built for `bodies` with the states'
+    /// angles as reference. Computes the initial forces.
+    pub fn new(
+        bodies: Vec<Body>,
+        states: &[BodyState],
+        field: ForceField,
+        dt: f64,
+        gravity: Vector2<f64>,
+        rotation: RotationRule,
+    ) -> Self {
+        let n = bodies.len();
+        let mut sim = Self {
+            field,
+            dt,
+            gravity,
+            rotation,
+            step: 0,
+            poses: states.iter().map(|s| Pose::at(s.center)).collect(),
+            twists: states
+                .iter()
+                .zip(&bodies)
+                .map(|(s, b)| {
+                    if b.fixed {
+                        Twist::default()
+                    } else {
+                        Twist {
+                            velocity: s.velocity,
+                            omega: s.omega,
+                        }
+                    }
+                })
+                .collect(),
+            rotor: vec![Vector2::new(1.0, 0.0); n],
+            theta0: states.iter().map(|s| s.theta).collect(),
+            phi: vec![0.0; n],
+            angmom: states
+                .iter()
+                .zip(&bodies)
+                .map(|(s, b)| if b.fixed { 0.0 } else { b.izz * s.omega })
+                .collect(),
+            force: vec![Vector2::zeros(); n],
+            torque: vec![0.0; n],
+            energy: 0.0,
+            bodies,
+        };
+        sim.compute_forces();
+        sim
+    }
+
+    /// Steps taken so far.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+
+    /// Simulated time (steps · dt).
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dt
+    }
+
+    /// Pair energy of the current state.
+    pub fn pair_energy(&self) -> f64 {
+        self.energy
+    }
+
+    /// Kinetic energy of the non-fixed bodies, translational plus rotational.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.bodies
+            .iter()
+            .zip(&self.twists)
+            .filter(|(b, _)| !b.fixed)
+            .map(|(b, t)| 0.5 * b.mass * t.velocity.norm_squared() + 0.5 * b.izz * t.omega * t.omega)
+            .sum()
+    }
+
+    /// Total force (pair + gravity) and torque on each body at the current state.
+    pub fn loads(&self) -> (&[Vector2<f64>], &[f64]) {
+        (&self.force, &self.torque)
+    }
+
+    /// Pair forces of the last evaluation, with contacts if recording is on.
+    pub fn pair_forces(&self) -> &Forces {
+        self.field.forces()
+    }
+
+    /// Current state of body `k` (synchronised full-step velocities).
+    pub fn state(&self, k: usize) -> BodyState {
+        BodyState {
+            center: self.poses[k].center,
+            theta: self.theta0[k] + self.phi[k],
+            velocity: self.twists[k].velocity,
+            omega: self.twists[k].omega,
+        }
+    }
+
+    /// All current states.
+    pub fn states(&self) -> Vec<BodyState> {
+        (0..self.bodies.len()).map(|k| self.state(k)).collect()
+    }
+
+    /// Current poses (rotation relative to the reference layout).
+    pub fn poses(&self) -> &[Pose] {
+        &self.poses
+    }
+
+    fn compute_forces(&mut self) {
+        let f = self.field.compute(&self.poses, &self.twists);
+        self.energy = f.energy;
+        for (k, b) in self.bodies.iter().enumerate() {
+            if b.fixed {
+                self.force[k] = Vector2::zeros();
+                self.torque[k] = 0.0;
+            } else {
+                self.force[k] = f.force[k] + self.gravity * b.mass;
+                self.torque[k] = f.torque[k];
+            }
+        }
+    }
+
+    /// One velocity-Verlet step: half kick, drift, rotate, forces at (x(n+1), v(n+½)), half kick.
+    pub fn step(&mut self) {
+        let dt = self.dt;
+        let dtf = 0.5 * dt;
+        for k in 0..self.bodies.len() {
+            let b = &self.bodies[k];
+            if b.fixed {
+                continue;
+            }
+            let tw = &mut self.twists[k];
+            tw.velocity += self.force[k] * (dtf / b.mass);
+            self.poses[k].center += tw.velocity * dt;
+            // LAMMPS kicks the angular momentum L; ω = L/I.
+            self.angmom[k] += dtf * self.torque[k];
+            tw.omega = self.angmom[k] / b.izz;
+            let u_old = self.rotor[k];
+            let u = match self.rotation {
+                RotationRule::Richardson => richardson(u_old, tw.omega * dt * 0.5),
+                RotationRule::Linearized => linearized(u_old, tw.omega * dt),
+            };
+            self.rotor[k] = u;
+            // rot = (cos φ, sin φ) from the half-angle rotor.
+            self.poses[k].rot = Vector2::new(u.x * u.x - u.y * u.y, 2.0 * u.x * u.y);
+            // Unwrap φ against its previous value.
+            let wrapped = 2.0 * u.y.atan2(u.x);
+            let prev = self.phi[k];
+            let turns = ((prev - wrapped) / std::f64::consts::TAU).round();
+            self.phi[k] = wrapped + turns * std::f64::consts::TAU;
+        }
+        self.compute_forces();
+        for k in 0..self.bodies.len() {
+            let b = &self.bodies[k];
+            if b.fixed {
+                continue;
+            }
+            let tw = &mut self.twists[k];
+            tw.velocity += self.force[k] * (dtf / b.mass);
+            self.angmom[k] += dtf * self.torque[k];
+            tw.omega = self.angmom[k] / b.izz;
+        }
+        self.step += 1;
+    }
+}
+
+#[inline]
+fn normalize(u: Vector2<f64>) -> Vector2<f64> {
+    // LAMMPS multiplies by 1/sqrt(sum of squares).
+    u * (1.0 / u.norm_squared().sqrt())
+}
+
+#[inline]
+fn perp(u: Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(-u.y, u.x)
+}
+
+/// Richardson update of the half-angle rotor with a = ω·dt/2 (design note §4.2).
+fn richardson(u: Vector2<f64>, a: f64) -> Vector2<f64> {
+    let full = normalize(u + perp(u) * a);
+    let mut half = normalize(u + perp(u) * (0.5 * a));
+    half = normalize(half + perp(half) * (0.5 * a));
+    normalize(half * 2.0 - full)
+}
+
+/// Rapier's linearised turn by atan(ω·dt), applied to the half-angle rotor.
+fn linearized(u: Vector2<f64>, w_dt: f64) -> Vector2<f64> {
+    let half = 0.5 * w_dt.atan();
+    let (s, c) = half.sin_cos();
+    Vector2::new(c * u.x - s * u.y, s * u.x + c * u.y)
+}

@@ -1,0 +1,20 @@
+//! The standalone DEM kernel: rounded polygons, the force laws, all-pairs forces and the
+//! LAMMPS-equivalent integrator. Pure f64, no Rapier type.
+
+pub mod body;
+pub mod contact;
+pub mod forces;
+pub mod integrate;
+pub mod lammps2025;
+pub mod law;
+pub mod neighbor;
+pub mod params;
+pub mod shape;
+
+pub use body::{Body, BodyError, BodyState, Pose, Twist};
+pub use contact::{ContactKind, ContactRecord};
+pub use forces::{ForceField, Forces};
+pub use integrate::{RotationRule, Simulation};
+pub use neighbor::VerletList;
+pub use params::{CoeffTable, Model, PairCoeff, PairStyle, ParamError};
+pub use shape::{RoundedPolygon, ShapeError};

@@ -1,0 +1,181 @@
+//! Candidate pairs: a Verlet list with a skin, built from a cell list and reused across steps.
+
+use nalgebra::Vector2;
+
+/// A Verlet list of candidate pairs (i < j), sorted, rebuilt only when some body has moved
+/// more than half the skin since the last build.
+///
+/// A pair is listed when the centre distance is at most `reach_i + reach_j + extra + skin`,
+/// with `reach` the body's bounding radius and `extra` the law's range (the cutoff). Every
+/// pair the geometric rule can include is therefore listed until a rebuild is due.
+#[derive(Debug, Clone, Default)]
+pub struct VerletList {
+    /// Skin added to every pair's reach.
+    pub skin: f64,
+    pairs: Vec<(u32, u32)>,
+    anchor: Vec<Vector2<f64>>,
+    builds: u64,
+    // cell-list scratch, reused
+    cell_of: Vec<u32>,
+    cell_start: Vec<u32>,
+    order: Vec<u32>,
+}
+
+impl VerletList {
+    /// An empty list with the given skin (>= 0).
+    pub fn new(skin: f64) -> Self {
+        Self {
+            skin: if skin.is_finite() { skin.max(0.0) } else { 0.0 },
+            ..Default::default()
+        }
+    }
+
+    /// The current candidate pairs, (i, j) with i < j, in lexicographic order.
+    pub fn pairs(&self) -> &[(u32, u32)] {
+        &self.pairs
+    }
+
+    /// How many times the list has been built.
+    pub fn builds(&self) -> u64 {
+        self.builds
+    }
+
+    /// Forces a rebuild at the next [`Self::update`].
+    pub fn invalidate(&mut self) {
+        self.anchor.clear();
+    }
+
+    /// Rebuilds the list if needed; returns true if it did.
+    pub fn update(&mut self, centers: &[Vector2<f64>], reach: &[f64], extra: f64) -> bool {
+        if self.anchor.len() == centers.len() && !self.moved_too_far(centers) {
+            return false;
+        }
+        self.build(centers, reach, extra);
+        true
+    }
+
+    fn moved_too_far(&self, centers: &[Vector2<f64>]) -> bool {
+        let limit2 = 0.25 * self.skin * self.skin;
+        centers
+            .iter()
+            .zip(&self.anchor)
+            .any(|(c, a)| !((c - a).norm_squared() <= limit2))
+    }
+
+    /// Builds the list from scratch with a uniform cell grid.
+    pub fn build(&mut self, centers: &[Vector2<f64>], reach: &[f64], extra: f64) {
+        self.builds += 1;
+        self.pairs.clear();
+        self.anchor.clear();
+        self.anchor.extend_from_slice(centers);
+        let n = centers.len();
+        if n < 2 {
+            return;
+        }
+        let max_reach = reach.iter().cloned().fold(0.0, f64::max);
+        let mut lo = Vector2::new(f64::INFINITY, f64::INFINITY);
+        let mut hi = Vector2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for c in centers {
+            lo = lo.inf(c);
+            hi = hi.sup(c);
+        }
+        let span = hi - lo;
+        // Cell side: the largest interaction distance, grown if the grid would be huge
+        // (sparse scenes) so the grid stays O(n) cells.
+        let mut cell = (2.0 * max_reach + extra + self.skin).max(1e-300);
+        let cells_for = |cell: f64| {
+            ((span.x / cell).floor() + 1.0) * ((span.y / cell).floor() + 1.0)
+        };
+        while cells_for(cell) > (4 * n + 16) as f64 || !cells_for(cell).is_finite() {
+            cell *= 2.0;
+        }
+        let nx = (span.x / cell).floor() as usize + 1;
+        let ny = (span.y / cell).floor() as usize + 1;
+        let ncell = nx * ny;
+        self.cell_of.clear();
+        self.cell_of.extend(centers.iter().map(|c| {
+            let cx = (((c.x - lo.x) / cell) as usize).min(nx - 1);
+            let cy = (((c.y - lo.y) / cell) as usize).min(ny - 1);
+            (cy * nx + cx) as u32
+        }));
+        // Counting sort of the bodies by cell.
+        self.cell_start.clear();
+        self.cell_start.resize(ncell + 1, 0);
+        for &c in &self.cell_of {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for k in 0..ncell {
+            self.cell_start[k + 1] += self.cell_start[k];
+        }
+        self.order.clear();
+        self.order.resize(n, 0);
+        {
+            let mut fill = self.cell_start.clone();
+            for (i, &c) in self.cell_of.iter().enumerate() {
+                self.order[fill[c as usize] as usize] = i as u32;
+                fill[c as usize] += 1;
+            }
+        }
+        let limit_base = extra + self.skin;
+        for i in 0..n {
+            let ci = self.cell_of[i] as usize;
+            let (cx, cy) = ((ci % nx) as isize, (ci / nx) as isize);
+            let first = self.pairs.len();
+            for dy in -1..=1isize {
+                let y = cy + dy;
+                if y < 0 || y >= ny as isize {
+                    continue;
+                }
+                for dx in -1..=1isize {
+                    let x = cx + dx;
+                    if x < 0 || x >= nx as isize {
+                        continue;
+                    }
+                    let c = y as usize * nx + x as usize;
+                    for &j in &self.order[self.cell_start[c] as usize..self.cell_start[c + 1] as usize] {
+                        let j = j as usize;
+                        if j <= i {
+                            continue;
+                        }
+                        let lim = reach[i] + reach[j] + limit_base;
+                        if (centers[i] - centers[j]).norm_squared() <= lim * lim {
+                            self.pairs.push((i as u32, j as u32));
+                        }
+                    }
+                }
+            }
+            self.pairs[first..].sort_unstable();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matches_brute_force() {
+        // deterministic pseudo-random cloud
+        let mut s = 12345u64;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 400;
+        let centers: Vec<_> = (0..n).map(|_| Vector2::new(rnd() * 30.0, rnd() * 20.0)).collect();
+        let reach: Vec<_> = (0..n).map(|_| 0.2 + rnd() * 0.8).collect();
+        let mut list = VerletList::new(0.3);
+        list.build(&centers, &reach, 0.1);
+        let mut brute = vec![];
+        for i in 0..n {
+            for j in i + 1..n {
+                let lim = reach[i] + reach[j] + 0.4;
+                if (centers[i] - centers[j]).norm_squared() <= lim * lim {
+                    brute.push((i as u32, j as u32));
+                }
+            }
+        }
+        assert!(!brute.is_empty());
+        assert_eq!(list.pairs(), &brute[..]);
+    }
+}

@@ -1,0 +1,11 @@
+//! # rapier-dem
+//!
+//! Discrete-element contacts for rounded polygons in Rapier 2D: the Fraige rounded-polygon
+//! law of LAMMPS `pair_style body/rounded/polygon`, computed by a standalone f64 kernel
+//! ([`kernel`]) that is validated against the LAMMPS 22 Jul 2025 binary, and scene files
+//! ([`scene`]) shared by the CLI, the tests and the LAMMPS oracle.
+#![warn(missing_docs)]
+
+pub mod kernel;
+pub mod cli;
+pub mod scene;

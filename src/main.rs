@@ -1,0 +1,69 @@
+//! The `rapier-dem` command-line tool: `forces`, `run`, `record`, `bench` on JSON scenes.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use rapier_dem::cli;
+
+#[derive(Parser)]
+#[command(name = "rapier-dem", version, about = "DEM rounded polygons: LAMMPS-exact kernel and Rapier plugin")]
+struct Args {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum EngineArg {
+    /// The standalone kernel integrator (Richardson rotation, as LAMMPS).
+    Kernel,
+    /// Rapier's PhysicsPipeline (rapier2d-f64) with the DEM hook.
+    Rapier,
+    /// Rapier's PhysicsPipeline (rapier2d, f32) with the DEM hook.
+    #[value(name = "rapier-f32")]
+    RapierF32,
+}
+
+impl From<EngineArg> for cli::Engine {
+    fn from(e: EngineArg) -> Self {
+        match e {
+            EngineArg::Kernel => cli::Engine::Kernel,
+            EngineArg::Rapier => cli::Engine::Rapier,
+            EngineArg::RapierF32 => cli::Engine::RapierF32,
+        }
+    }
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Contact forces, torques and pair energy of the state as given (one JSON object).
+    Forces {
+        /// Scene file.
+        scene: String,
+    },
+    /// Integrate the scene and print snapshots (one JSON object).
+    Run {
+        /// Scene file.
+        scene: String,
+        /// Integrator.
+        #[arg(long, value_enum, default_value = "kernel")]
+        engine: EngineArg,
+    },
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    let result = match args.command {
+        Command::Forces { scene } => cli::forces(&scene),
+        Command::Run { scene, engine } => cli::run(&scene, engine.into()),
+    };
+    match result {
+        Ok(text) => {
+            println!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("rapier-dem: error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

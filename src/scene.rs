@@ -1,0 +1,407 @@
+//! Scene files: the JSON format shared by the CLI, the tests, the LAMMPS oracle and the
+//! benchmarks (contract: `scene-format.md`). Unknown keys are errors; every number is checked.
+
+use std::path::Path;
+
+use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
+
+use crate::kernel::{
+    Body, BodyState, CoeffTable, ForceField, Model, PairCoeff, PairStyle, RoundedPolygon,
+    RotationRule, Simulation,
+};
+
+/// What is wrong with a scene, and where.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        /// File name.
+        file: String,
+        /// Underlying error.
+        source: std::io::Error,
+    },
+    /// Malformed JSON, unknown key, missing key or wrong type.
+    #[error("{file}: {path}: {message}")]
+    Parse {
+        /// File name.
+        file: String,
+        /// Key path in the document (e.g. `bodies[3].mass`).
+        path: String,
+        /// What the parser said.
+        message: String,
+    },
+    /// A value out of its valid range.
+    #[error("{file}: {path}: {message}")]
+    Invalid {
+        /// File name.
+        file: String,
+        /// Key path (e.g. `bodies[2].vertices`).
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// `params` of a scene file: the pair style and the default `pair_coeff * *`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParamsFile {
+    /// Normal damping.
+    pub c_n: f64,
+    /// Tangential damping.
+    pub c_t: f64,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Contact-length scale.
+    pub delta_ua: f64,
+    /// Cohesion range.
+    pub cutoff: f64,
+    /// Default normal stiffness.
+    pub k_n: f64,
+    /// Default cohesive stiffness.
+    pub k_na: f64,
+}
+
+/// One `pair_coeff` entry of a scene file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairCoeffFile {
+    /// The type pair (symmetric), 1-based.
+    pub types: [i64; 2],
+    /// Normal stiffness.
+    pub k_n: f64,
+    /// Cohesive stiffness.
+    pub k_na: f64,
+}
+
+/// One body of a scene file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyFile {
+    /// Centre of mass, the body-frame origin.
+    pub center: [f64; 2],
+    /// Orientation (rad).
+    #[serde(default)]
+    pub theta: Option<f64>,
+    /// Body-frame vertices in perimeter order.
+    pub vertices: Vec<[f64; 2]>,
+    /// Rounded radius.
+    pub rounded_radius: f64,
+    /// Mass.
+    pub mass: f64,
+    /// Velocity.
+    #[serde(default)]
+    pub velocity: Option<[f64; 2]>,
+    /// Angular velocity.
+    #[serde(default)]
+    pub omega: Option<f64>,
+    /// Moment of inertia about the centre (default: uniform shape).
+    #[serde(default)]
+    pub izz: Option<f64>,
+    /// Type, >= 1.
+    #[serde(default, rename = "type")]
+    pub body_type: Option<i64>,
+    /// Immovable body.
+    #[serde(default)]
+    pub fixed: Option<bool>,
+}
+
+/// A scene file as written on disk.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Force-law name.
+    #[serde(default)]
+    pub model: Option<String>,
+    /// Pair style and default coefficients.
+    pub params: ParamsFile,
+    /// Per type pair coefficients.
+    #[serde(default)]
+    pub pair_coeff: Option<Vec<PairCoeffFile>>,
+    /// Gravity acceleration.
+    #[serde(default)]
+    pub gravity: Option<[f64; 2]>,
+    /// The bodies.
+    pub bodies: Vec<BodyFile>,
+    /// Number of steps (run, record, bench).
+    #[serde(default)]
+    pub steps: Option<i64>,
+    /// Time step.
+    #[serde(default)]
+    pub dt: Option<f64>,
+    /// Snapshot interval in steps.
+    #[serde(default)]
+    pub snapshot_every: Option<i64>,
+}
+
+/// Run settings of a scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunSpec {
+    /// Number of steps.
+    pub steps: u64,
+    /// Time step.
+    pub dt: f64,
+    /// Snapshot interval in steps.
+    pub snapshot_every: u64,
+}
+
+/// A validated scene, ready for the kernel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// Force law.
+    pub model: Model,
+    /// Pair style.
+    pub style: PairStyle,
+    /// Per type pair coefficients.
+    pub coeffs: CoeffTable,
+    /// Gravity acceleration on non-fixed bodies.
+    pub gravity: Vector2<f64>,
+    /// Static bodies, input order.
+    pub bodies: Vec<Body>,
+    /// Initial states, input order.
+    pub states: Vec<BodyState>,
+    steps: Option<i64>,
+    dt: Option<f64>,
+    snapshot_every: Option<i64>,
+}
+
+struct Ctx<'a> {
+    file: &'a str,
+}
+
+impl Ctx<'_> {
+    fn invalid(&self, path: impl Into<String>, message: impl Into<String>) -> SceneError {
+        SceneError::Invalid {
+            file: self.file.to_string(),
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+    fn finite(&self, path: &str, v: f64) -> Result<f64, SceneError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.invalid(path, format!("{v} is not a finite number")))
+        }
+    }
+    fn at_least(&self, path: &str, v: f64, min: f64, strict: bool) -> Result<f64, SceneError> {
+        let v = self.finite(path, v)?;
+        let ok = if strict { v > min } else { v >= min };
+        if ok {
+            Ok(v)
+        } else {
+            let op = if strict { ">" } else { ">=" };
+            Err(self.invalid(path, format!("must be {op} {min}, got {v}")))
+        }
+    }
+    fn vec2(&self, path: &str, v: [f64; 2]) -> Result<Vector2<f64>, SceneError> {
+        Ok(Vector2::new(
+            self.finite(&format!("{path}[0]"), v[0])?,
+            self.finite(&format!("{path}[1]"), v[1])?,
+        ))
+    }
+}
+
+impl Scene {
+    /// Reads and validates a scene file.
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self, SceneError> {
+        let path = path.as_ref();
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        Self::from_json(&text, &file)
+    }
+
+    /// Parses and validates scene JSON; `file` names the source in error messages.
+    pub fn from_json(text: &str, file: &str) -> Result<Self, SceneError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let raw: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            SceneError::Parse {
+                file: file.to_string(),
+                path: if path == "." { "document".into() } else { path },
+                message: e.into_inner().to_string(),
+            }
+        })?;
+        Self::from_file(&raw, file)
+    }
+
+    /// Validates an in-memory scene file.
+    pub fn from_file(raw: &SceneFile, file: &str) -> Result<Self, SceneError> {
+        let cx = Ctx { file };
+        let model = match raw.model.as_deref() {
+            None => Model::default(),
+            Some(name) => Model::from_name(name).ok_or_else(|| {
+                cx.invalid("model", format!("unknown model {name:?} (known: \"lammps-2025\")"))
+            })?,
+        };
+        let p = &raw.params;
+        let style = PairStyle {
+            c_n: cx.at_least("params.c_n", p.c_n, 0.0, false)?,
+            c_t: cx.at_least("params.c_t", p.c_t, 0.0, false)?,
+            mu: cx.at_least("params.mu", p.mu, 0.0, false)?,
+            delta_ua: cx.at_least("params.delta_ua", p.delta_ua, 0.0, true)?,
+            cutoff: cx.at_least("params.cutoff", p.cutoff, 0.0, false)?,
+        };
+        let default = PairCoeff {
+            k_n: cx.at_least("params.k_n", p.k_n, 0.0, true)?,
+            k_na: cx.at_least("params.k_na", p.k_na, 0.0, false)?,
+        };
+        let gravity = match raw.gravity {
+            Some(g) => cx.vec2("gravity", g)?,
+            None => Vector2::zeros(),
+        };
+        let mut max_type = 1i64;
+        let mut bodies = Vec::with_capacity(raw.bodies.len());
+        let mut states = Vec::with_capacity(raw.bodies.len());
+        for (k, b) in raw.bodies.iter().enumerate() {
+            let at = |key: &str| format!("bodies[{k}].{key}");
+            let center = cx.vec2(&at("center"), b.center)?;
+            let theta = cx.finite(&at("theta"), b.theta.unwrap_or(0.0))?;
+            let mut verts = Vec::with_capacity(b.vertices.len());
+            for (v, xy) in b.vertices.iter().enumerate() {
+                verts.push(cx.vec2(&format!("bodies[{k}].vertices[{v}]"), *xy)?);
+            }
+            let rr = cx.at_least(&at("rounded_radius"), b.rounded_radius, 0.0, false)?;
+            let shape = RoundedPolygon::new(verts, rr)
+                .map_err(|e| cx.invalid(at("vertices"), e.to_string()))?;
+            let mass = cx.at_least(&at("mass"), b.mass, 0.0, true)?;
+            let izz = match b.izz {
+                Some(i) => cx.at_least(&at("izz"), i, 0.0, true)?,
+                None => {
+                    let i = shape.default_izz(mass);
+                    if !(i.is_finite() && i > 0.0) {
+                        return Err(cx.invalid(
+                            at("izz"),
+                            format!("the default moment of inertia is {i} (a disk with rounded_radius 0?): give izz > 0"),
+                        ));
+                    }
+                    i
+                }
+            };
+            let body_type = b.body_type.unwrap_or(1);
+            if !(1..=u32::MAX as i64).contains(&body_type) {
+                return Err(cx.invalid(at("type"), format!("must be an integer >= 1, got {body_type}")));
+            }
+            max_type = max_type.max(body_type);
+            let fixed = b.fixed.unwrap_or(false);
+            let velocity = match b.velocity {
+                Some(v) => cx.vec2(&at("velocity"), v)?,
+                None => Vector2::zeros(),
+            };
+            let omega = cx.finite(&at("omega"), b.omega.unwrap_or(0.0))?;
+            bodies.push(Body {
+                shape,
+                mass,
+                izz,
+                body_type: body_type as u32,
+                fixed,
+            });
+            states.push(BodyState {
+                center,
+                theta,
+                velocity: if fixed { Vector2::zeros() } else { velocity },
+                omega: if fixed { 0.0 } else { omega },
+            });
+        }
+        let entries = raw.pair_coeff.as_deref().unwrap_or(&[]);
+        for (k, e) in entries.iter().enumerate() {
+            for (s, &t) in e.types.iter().enumerate() {
+                if !(1..=u32::MAX as i64).contains(&t) {
+                    return Err(cx.invalid(
+                        format!("pair_coeff[{k}].types[{s}]"),
+                        format!("must be an integer >= 1, got {t}"),
+                    ));
+                }
+                max_type = max_type.max(t);
+            }
+        }
+        if max_type > 4096 {
+            return Err(cx.invalid("type", format!("type {max_type} is too large (at most 4096 types)")));
+        }
+        let mut coeffs = CoeffTable::new(max_type as usize, default);
+        for (k, e) in entries.iter().enumerate() {
+            let c = PairCoeff {
+                k_n: cx.at_least(&format!("pair_coeff[{k}].k_n"), e.k_n, 0.0, true)?,
+                k_na: cx.at_least(&format!("pair_coeff[{k}].k_na"), e.k_na, 0.0, false)?,
+            };
+            coeffs.set(e.types[0] as u32, e.types[1] as u32, c);
+        }
+        Ok(Scene {
+            model,
+            style,
+            coeffs,
+            gravity,
+            bodies,
+            states,
+            steps: raw.steps,
+            dt: raw.dt,
+            snapshot_every: raw.snapshot_every,
+        })
+    }
+
+    /// The run settings, required by `run`, `record` and `bench`.
+    pub fn run_spec(&self, file: &str) -> Result<RunSpec, SceneError> {
+        let cx = Ctx { file };
+        let steps = self
+            .steps
+            .ok_or_else(|| cx.invalid("steps", "missing: required to run"))?;
+        if steps < 0 {
+            return Err(cx.invalid("steps", format!("must be >= 0, got {steps}")));
+        }
+        let dt = self.dt.ok_or_else(|| cx.invalid("dt", "missing: required to run"))?;
+        let dt = cx.at_least("dt", dt, 0.0, true)?;
+        let every = self
+            .snapshot_every
+            .ok_or_else(|| cx.invalid("snapshot_every", "missing: required to run"))?;
+        if every < 1 {
+            return Err(cx.invalid("snapshot_every", format!("must be >= 1, got {every}")));
+        }
+        Ok(RunSpec {
+            steps: steps as u64,
+            dt,
+            snapshot_every: every as u64,
+        })
+    }
+
+    /// A kernel force field for this scene, vertices laid out at the initial angles.
+    pub fn force_field(&self, skin: f64) -> ForceField {
+        let thetas: Vec<f64> = self.states.iter().map(|s| s.theta).collect();
+        ForceField::new(
+            self.model,
+            self.style,
+            self.coeffs.clone(),
+            &self.bodies,
+            &thetas,
+            skin,
+        )
+    }
+
+    /// A default Verlet skin for runs: a fifth of the mean bounding radius (never zero).
+    pub fn default_skin(&self) -> f64 {
+        let n = self.bodies.len().max(1) as f64;
+        let mean = self
+            .bodies
+            .iter()
+            .map(|b| b.shape.bounding_radius())
+            .sum::<f64>()
+            / n;
+        (0.2 * mean).max(1e-3 * self.style.cutoff.max(1.0))
+    }
+
+    /// A kernel simulation of this scene.
+    pub fn simulation(&self, dt: f64, rotation: RotationRule) -> Simulation {
+        Simulation::new(
+            self.bodies.clone(),
+            &self.states,
+            self.force_field(self.default_skin()),
+            dt,
+            self.gravity,
+            rotation,
+        )
+    }
+}
