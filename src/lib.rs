@@ -7,5 +7,6 @@
 #![warn(missing_docs)]
 
 pub mod kernel;
+pub mod record;
 pub mod cli;
 pub mod scene;
