@@ -113,12 +113,18 @@ impl Simulation {
 
     /// Kinetic energy of the non-fixed bodies, translational plus rotational.
     pub fn kinetic_energy(&self) -> f64 {
-        self.bodies
-            .iter()
-            .zip(&self.twists)
-            .filter(|(b, _)| !b.fixed)
-            .map(|(b, t)| 0.5 * b.mass * t.velocity.norm_squared() + 0.5 * b.izz * t.omega * t.omega)
-            .sum()
+        let (t, r) = self.kinetic_energy_parts();
+        t + r
+    }
+
+    /// Translational and rotational kinetic energy of the non-fixed bodies.
+    pub fn kinetic_energy_parts(&self) -> (f64, f64) {
+        let mut parts = (0.0, 0.0);
+        for (b, t) in self.bodies.iter().zip(&self.twists).filter(|(b, _)| !b.fixed) {
+            parts.0 += 0.5 * b.mass * t.velocity.norm_squared();
+            parts.1 += 0.5 * b.izz * t.omega * t.omega;
+        }
+        parts
     }
 
     /// Total force (pair + gravity) and torque on each body at the current state.
