@@ -92,6 +92,10 @@ impl Simulation {
             energy: 0.0,
             bodies,
         };
+        // LAMMPS stores L and derives ω = L/I, also for the first force evaluation.
+        for (k, b) in sim.bodies.iter().enumerate() {
+            sim.twists[k].omega = sim.angmom[k] / b.izz;
+        }
         sim.compute_forces();
         sim
     }

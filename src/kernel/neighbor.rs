@@ -137,7 +137,8 @@ impl VerletList {
                         if j <= i {
                             continue;
                         }
-                        let lim = reach[i] + reach[j] + limit_base;
+                        // A relative hair of slack: the pair routine applies the exact rule.
+                        let lim = (reach[i] + reach[j] + limit_base) * (1.0 + 1e-12);
                         if (centers[i] - centers[j]).norm_squared() <= lim * lim {
                             self.pairs.push((i as u32, j as u32));
                         }
@@ -169,7 +170,7 @@ mod tests {
         let mut brute = vec![];
         for i in 0..n {
             for j in i + 1..n {
-                let lim = reach[i] + reach[j] + 0.4;
+                let lim = (reach[i] + reach[j] + 0.4) * (1.0 + 1e-12);
                 if (centers[i] - centers[j]).norm_squared() <= lim * lim {
                     brute.push((i as u32, j as u32));
                 }

@@ -1,0 +1,131 @@
+//! Shared test helpers: fixtures, tolerances, a tiny deterministic PRNG.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use rapier_dem::cli::{ForcesOutput, RunOutput};
+use rapier_dem::scene::Scene;
+use serde_json::Value;
+
+/// Root of the LAMMPS 2025 fixtures.
+pub fn fixture_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/lammps-2025")
+}
+
+/// Reads a fixture JSON file (panics with the path if missing: fixtures are part of the repo).
+pub fn read_fixture(rel: &str) -> Value {
+    let path = fixture_dir().join(rel);
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("fixture {} missing: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("fixture {}: {e}", path.display()))
+}
+
+/// Parses the `scene` member of a fixture case.
+pub fn scene_of(case: &Value, name: &str) -> Scene {
+    let text = serde_json::to_string(&case["scene"]).unwrap();
+    Scene::from_json(&text, name).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// Largest |value| of a quantity, at least 1 (the tolerance scale).
+pub fn scale(values: impl IntoIterator<Item = f64>) -> f64 {
+    values.into_iter().map(f64::abs).fold(1.0, f64::max)
+}
+
+/// Compares forces: fx/fy, tz and pe separately, each within `tol`·max(1, largest |value|).
+/// Returns a description of the first mismatch.
+pub fn compare_forces(ours: &ForcesOutput, theirs: &ForcesOutput, tol: f64) -> Result<f64, String> {
+    if ours.bodies.len() != theirs.bodies.len() {
+        return Err(format!("{} bodies vs {}", ours.bodies.len(), theirs.bodies.len()));
+    }
+    let fs = scale(theirs.bodies.iter().flat_map(|b| [b.fx, b.fy]));
+    let ts = scale(theirs.bodies.iter().map(|b| b.tz));
+    let es = scale([theirs.pe]);
+    let mut worst: f64 = 0.0;
+    for (k, (a, b)) in ours.bodies.iter().zip(&theirs.bodies).enumerate() {
+        for (what, x, y, s) in [("fx", a.fx, b.fx, fs), ("fy", a.fy, b.fy, fs), ("tz", a.tz, b.tz, ts)] {
+            let err = (x - y).abs() / s;
+            worst = worst.max(err);
+            if !(err <= tol) {
+                return Err(format!("body {k} {what}: ours {x} lammps {y} (rel err {err:.3e})"));
+            }
+        }
+    }
+    let err = (ours.pe - theirs.pe).abs() / es;
+    worst = worst.max(err);
+    if !(err <= tol) {
+        return Err(format!("pe: ours {} lammps {} (rel err {err:.3e})", ours.pe, theirs.pe));
+    }
+    Ok(worst)
+}
+
+/// Compares trajectories snapshot by snapshot up to `max_step`: positions and angles within
+/// `tol_x`, velocities and ω within `tol_v` (absolute). Returns the worst (x, v) errors.
+pub fn compare_runs(
+    ours: &RunOutput,
+    theirs: &RunOutput,
+    max_step: u64,
+    tol_x: f64,
+    tol_v: f64,
+) -> Result<(f64, f64), String> {
+    let mut worst = (0.0f64, 0.0f64);
+    let mut compared = 0;
+    for t in theirs.snapshots.iter().filter(|s| s.step <= max_step) {
+        let o = ours
+            .snapshots
+            .iter()
+            .find(|s| s.step == t.step)
+            .ok_or_else(|| format!("no snapshot at step {}", t.step))?;
+        for (k, (a, b)) in o.bodies.iter().zip(&t.bodies).enumerate() {
+            let ex = [
+                (a.center[0] - b.center[0]).abs(),
+                (a.center[1] - b.center[1]).abs(),
+                (a.theta - b.theta).abs(),
+            ];
+            let ev = [
+                (a.velocity[0] - b.velocity[0]).abs(),
+                (a.velocity[1] - b.velocity[1]).abs(),
+                (a.omega - b.omega).abs(),
+            ];
+            let (mx, mv) = (ex.iter().cloned().fold(0.0, f64::max), ev.iter().cloned().fold(0.0, f64::max));
+            worst.0 = worst.0.max(mx);
+            worst.1 = worst.1.max(mv);
+            if !(mx <= tol_x) || !(mv <= tol_v) {
+                return Err(format!(
+                    "step {} body {k}: position/angle err {mx:.3e}, velocity/omega err {mv:.3e}",
+                    t.step
+                ));
+            }
+        }
+        compared += 1;
+    }
+    if compared < 2 {
+        return Err(format!("only {compared} snapshots compared"));
+    }
+    Ok(worst)
+}
+
+/// SplitMix64: a tiny deterministic generator for property tests.
+pub struct Rng(pub u64);
+
+impl Rng {
+    /// Next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn f(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in [a, b).
+    pub fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.f()
+    }
+    /// Uniform integer in [0, n).
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+}
