@@ -218,8 +218,17 @@ impl Scene {
 
     /// Parses and validates scene JSON; `file` names the source in error messages.
     pub fn from_json(text: &str, file: &str) -> Result<Self, SceneError> {
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let raw: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
+        let parse = |path: &str, message: String| SceneError::Parse {
+            file: file.to_string(),
+            path: path.to_string(),
+            message,
+        };
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| parse("document", format!("malformed JSON: {e}")))?;
+        if !value.is_object() {
+            return Err(parse("document", "a scene must be a JSON object".into()));
+        }
+        let raw: SceneFile = serde_path_to_error::deserialize(value).map_err(|e| {
             let path = e.path().to_string();
             SceneError::Parse {
                 file: file.to_string(),

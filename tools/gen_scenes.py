@@ -735,7 +735,8 @@ def two_body_schedule(total=360):
 
 def gen_many_body(rng, nbodies, spacing=1.25, params=None, families=None, max_tries=400,
                   fixed=(), velocity_scale=1.0, converge=0.0, rr_range=(0.05, 0.3),
-                  size_range=(0.3, 0.65), jitter=0.2, origin=(0.0, 0.0), base=None):
+                  size_range=(0.3, 0.65), jitter=0.2, origin=(0.0, 0.0), base=None,
+                  min_rel_R=-0.8):
     """Dense jittered-grid packing; each body is redrawn until no pair with the bodies
     already placed is knife-edge.  `base` = bodies placed before (e.g. fixed walls)."""
     if params is None:
@@ -765,7 +766,7 @@ def gen_many_body(rng, nbodies, spacing=1.25, params=None, families=None, max_tr
             rep = classify_scene(trial, new_index=len(bodies))
             if rep["knife"]:
                 continue
-            if any(r.min_rel_R < -0.8 for r in rep["reports"]):
+            if any(r.min_rel_R < min_rel_R for r in rep["reports"]):
                 continue
             bodies.append(b)
             break
@@ -777,28 +778,27 @@ def gen_many_body(rng, nbodies, spacing=1.25, params=None, families=None, max_tr
 def gen_trajectory_scene(rng, kind, steps=1200, dt=1e-3, snapshot_every=50):
     """Run scenes for the trajectory fixtures.
 
-    kind "floor": 12 mobile bodies falling (gravity (0, -2)) onto a floor of 4 fixed squares.
+    kind "floor": 13 mobile bodies falling (gravity (0, -2)) onto a floor of 3 fixed slabs.
     kind "cluster": a converging 8x8 cluster of 60 mobile bodies around 4 fixed hexagon posts,
     no gravity.  Both with cohesion, damping and friction.
     """
     params = {"c_n": rnd(rng.uniform(0.3, 1.0)), "c_t": rnd(rng.uniform(0.1, 0.5)),
               "mu": rnd(rng.uniform(0.1, 0.4)), "delta_ua": 0.5,
-              "cutoff": rnd(rng.uniform(0.05, 0.15)), "k_n": 200.0, "k_na": rnd(rng.uniform(2, 6))}
+              "cutoff": rnd(rng.uniform(0.05, 0.15)), "k_n": 1000.0, "k_na": rnd(rng.uniform(2, 6))}
     fams = ["disk"] + SHAPE_FAMILIES
     if kind == "floor":
         walls = []
-        for k in range(4):
-            h = 0.8
-            w = {"center": [rnd((k - 1.5) * 2.0), -2.6], "theta": 0.0,
-                 "vertices": [[-h, -h], [h, -h], [h, h], [-h, h]], "rounded_radius": 0.1,
-                 "mass": 1.0, "velocity": [0.0, 0.0], "omega": 0.0, "type": 2, "fixed": True}
-            walls.append(w)
-        params, bodies = gen_many_body(rng, 12, spacing=1.2, params=params, families=fams,
-                                       velocity_scale=0.4, converge=0.5, rr_range=(0.08, 0.2),
-                                       size_range=(0.3, 0.5), jitter=0.08, origin=(0.0, -0.4),
-                                       base=walls)
+        for k in range(3):
+            walls.append({"center": [rnd((k - 1) * 3.7), -2.6], "theta": 0.0,
+                          "vertices": [[-1.6, -0.3], [1.6, -0.3], [1.6, 0.3], [-1.6, 0.3]],
+                          "rounded_radius": 0.1, "mass": 1.0, "velocity": [0.0, 0.0],
+                          "omega": 0.0, "type": 2, "fixed": True})
+        params, bodies = gen_many_body(rng, 13, spacing=1.3, params=params, families=fams,
+                                       velocity_scale=0.4, converge=0.4, rr_range=(0.1, 0.2),
+                                       size_range=(0.3, 0.5), jitter=0.08, origin=(0.0, 0.3),
+                                       base=walls, min_rel_R=-0.2)
         gravity = (0.0, -2.0)
-        pcs = [{"types": [1, 2], "k_n": 300.0, "k_na": params["k_na"]}]
+        pcs = [{"types": [1, 2], "k_n": 1500.0, "k_na": params["k_na"]}]
     elif kind == "cluster":
         posts = []
         for (x, y) in ((-1.9, -1.9), (1.9, -1.9), (-1.9, 1.9), (1.9, 1.9)):
@@ -806,9 +806,10 @@ def gen_trajectory_scene(rng, kind, steps=1200, dt=1e-3, snapshot_every=50):
             posts.append({"center": [x, y], "theta": rnd(rng.uniform(-3, 3)), "vertices": verts,
                           "rounded_radius": 0.1, "mass": 2.0, "velocity": [0.0, 0.0],
                           "omega": 0.0, "type": 2, "fixed": True})
-        params, bodies = gen_many_body(rng, 60, spacing=1.15, params=params, families=fams,
-                                       velocity_scale=0.4, converge=0.3, rr_range=(0.08, 0.2),
-                                       size_range=(0.3, 0.45), jitter=0.08, base=posts)
+        params, bodies = gen_many_body(rng, 60, spacing=1.2, params=params, families=fams,
+                                       velocity_scale=0.4, converge=0.3, rr_range=(0.1, 0.2),
+                                       size_range=(0.3, 0.45), jitter=0.08, base=posts,
+                                       min_rel_R=-0.2)
         gravity = (0.0, 0.0)
         pcs = []
     else:
