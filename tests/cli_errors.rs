@@ -91,7 +91,7 @@ fn malformed_documents() {
     refused_text("forces", "{\"params\": {\"c_n\": NaN}}", "malformed JSON");
     let huge = base().to_string().replace("\"c_n\":0.1", "\"c_n\":1e400");
     assert!(huge.contains("1e400"));
-    refused_text("forces", &huge, "params.c_n");
+    refused_text("forces", &huge, "number out of range");
 }
 
 #[test]
