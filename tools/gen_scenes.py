@@ -166,6 +166,24 @@ def _vae(A, B, params, rep, rel):
                 seen_vv.add(b)
 
 
+def _inside_core(p, G):
+    """Is point p strictly inside the core polygon of G (n >= 3)?"""
+    if G.n < 3:
+        return False
+    sgn = 0
+    for (e0, e1) in G.edges:
+        (x0, y0), (x1, y1) = G.p[e0], G.p[e1]
+        c = (x1 - x0) * (p[1] - y0) - (y1 - y0) * (p[0] - x0)
+        if c == 0.0:
+            return True
+        s = 1 if c > 0 else -1
+        if sgn == 0:
+            sgn = s
+        elif s != sgn:
+            return False
+    return True
+
+
 def classify_pair(gi, gj, params, rel=KNIFE_REL):
     rep = PairReport(gi.idx, gj.idx)
     rc = params["cutoff"]
@@ -197,6 +215,10 @@ def classify_pair(gi, gj, params, rel=KNIFE_REL):
             rep.branches.add("overlap" if R < 0 else ("tiny-contact" if R <= EPS * rmin
                                                      else "cohesive"))
         return rep
+    # not a LAMMPS rule: a vertex (or disk centre) inside the other core is a penetration
+    # through the centerline, where the force pulls the bodies into each other
+    if any(_inside_core(p, gj) for p in gi.p) or any(_inside_core(p, gi) for p in gj.p):
+        rep.knife.append("vertex inside the other core")
     _vae(gi, gj, params, rep, rel)
     _vae(gj, gi, params, rep, rel)
     if rep.n_inter == 0:
@@ -779,8 +801,8 @@ def gen_trajectory_scene(rng, kind, steps=1200, dt=1e-3, snapshot_every=50):
     """Run scenes for the trajectory fixtures.
 
     kind "floor": 13 mobile bodies falling (gravity (0, -2)) onto a floor of 3 fixed slabs.
-    kind "cluster": a converging 8x8 cluster of 60 mobile bodies around 4 fixed hexagon posts,
-    no gravity.  Both with cohesion, damping and friction.
+    kind "cluster": an 8x8 cluster of 60 mobile bodies with random velocities around 4 fixed
+    hexagon posts, no gravity.  Both with cohesion, damping and friction.
     """
     params = {"c_n": rnd(rng.uniform(0.3, 1.0)), "c_t": rnd(rng.uniform(0.1, 0.5)),
               "mu": rnd(rng.uniform(0.1, 0.4)), "delta_ua": 0.5,
@@ -801,17 +823,17 @@ def gen_trajectory_scene(rng, kind, steps=1200, dt=1e-3, snapshot_every=50):
         pcs = [{"types": [1, 2], "k_n": 1500.0, "k_na": params["k_na"]}]
     elif kind == "cluster":
         posts = []
-        for (x, y) in ((-1.9, -1.9), (1.9, -1.9), (-1.9, 1.9), (1.9, 1.9)):
+        for (x, y) in ((-1.2, -1.2), (1.2, -1.2), (-1.2, 1.2), (1.2, 1.2)):
             verts = make_shape(rng, "hexagon", 0.45)
             posts.append({"center": [x, y], "theta": rnd(rng.uniform(-3, 3)), "vertices": verts,
                           "rounded_radius": 0.1, "mass": 2.0, "velocity": [0.0, 0.0],
                           "omega": 0.0, "type": 2, "fixed": True})
         params, bodies = gen_many_body(rng, 60, spacing=1.2, params=params, families=fams,
-                                       velocity_scale=0.4, converge=0.3, rr_range=(0.1, 0.2),
+                                       velocity_scale=0.8, converge=0.0, rr_range=(0.1, 0.2),
                                        size_range=(0.3, 0.45), jitter=0.08, base=posts,
                                        min_rel_R=-0.2)
         gravity = (0.0, 0.0)
-        pcs = []
+        pcs = [{"types": [1, 2], "k_n": 2000.0, "k_na": params["k_na"]}]
     else:
         raise ValueError(kind)
     return scene_of(params, bodies, pcs, gravity, steps=steps, dt=dt,

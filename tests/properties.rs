@@ -1,0 +1,186 @@
+//! Property tests on random scenes: finite output, invariance under a global translation,
+//! bitwise determinism, and the Verlet list's reuse being invisible in the results.
+
+mod common;
+
+use common::Rng;
+use nalgebra::Vector2;
+use rapier_dem::cli::forces_of;
+use rapier_dem::kernel::{
+    Body, BodyState, CoeffTable, ForceField, Model, PairCoeff, PairStyle, Pose, RotationRule,
+    RoundedPolygon, Simulation, Twist,
+};
+
+fn random_shape(rng: &mut Rng) -> RoundedPolygon {
+    let rr = rng.range(0.05, 0.3);
+    match rng.below(6) {
+        0 => RoundedPolygon::disk(rng.range(0.2, 0.6)).unwrap(),
+        1 => RoundedPolygon::rod(rng.range(0.4, 1.2), rr).unwrap(),
+        2 => RoundedPolygon::regular(3 + rng.below(4), rng.range(0.3, 0.6), rr).unwrap(),
+        3 => RoundedPolygon::rectangle(rng.range(0.4, 1.0), rng.range(0.4, 1.0), rr).unwrap(),
+        _ => {
+            // irregular convex: sorted random angles on an ellipse
+            let n = 3 + rng.below(5);
+            let mut a: Vec<f64> = (0..n).map(|k| (k as f64 + rng.range(0.1, 0.9)) * std::f64::consts::TAU / n as f64).collect();
+            a.sort_by(|x, y| x.partial_cmp(y).unwrap());
+            let (ax, ay) = (rng.range(0.3, 0.6), rng.range(0.3, 0.6));
+            RoundedPolygon::new(a.iter().map(|t| Vector2::new(ax * t.cos(), ay * t.sin())).collect(), rr).unwrap()
+        }
+    }
+}
+
+/// A dense random packing: bodies on a jittered grid of pitch ~1, overlapping and cohesive.
+fn random_scene(seed: u64, n: usize) -> (Vec<Body>, Vec<BodyState>, PairStyle, CoeffTable) {
+    let mut rng = Rng(seed);
+    let side = (n as f64).sqrt().ceil() as usize;
+    let mut bodies = vec![];
+    let mut states = vec![];
+    for k in 0..n {
+        let shape = random_shape(&mut rng);
+        let mass = rng.range(0.5, 2.0);
+        let body = Body::new(shape, mass).unwrap().with_type(1 + rng.below(2) as u32);
+        bodies.push(body);
+        states.push(BodyState {
+            center: Vector2::new((k % side) as f64 * 1.05 + rng.range(-0.15, 0.15), (k / side) as f64 * 1.05 + rng.range(-0.15, 0.15)),
+            theta: rng.range(-3.0, 3.0),
+            velocity: Vector2::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5)),
+            omega: rng.range(-1.0, 1.0),
+        });
+    }
+    let style = PairStyle { c_n: 0.3, c_t: 0.2, mu: 0.2, delta_ua: 0.5, cutoff: 0.1 };
+    let mut coeffs = CoeffTable::new(2, PairCoeff { k_n: 100.0, k_na: 2.0 });
+    coeffs.set(1, 2, PairCoeff { k_n: 60.0, k_na: 1.0 });
+    (bodies, states, style, coeffs)
+}
+
+fn evaluate(bodies: &[Body], states: &[BodyState], style: PairStyle, coeffs: &CoeffTable, shift: Vector2<f64>) -> (Vec<[f64; 3]>, f64) {
+    let thetas: Vec<f64> = states.iter().map(|s| s.theta).collect();
+    let mut ff = ForceField::new(Model::Lammps2025, style, coeffs.clone(), bodies, &thetas, 0.0);
+    let poses: Vec<Pose> = states.iter().map(|s| Pose::at(s.center + shift)).collect();
+    let twists: Vec<Twist> = states.iter().map(|s| Twist { velocity: s.velocity, omega: s.omega }).collect();
+    let f = ff.compute(&poses, &twists);
+    (f.force.iter().zip(&f.torque).map(|(f, &t)| [f.x, f.y, t]).collect(), f.energy)
+}
+
+#[test]
+fn forces_are_finite_and_nonzero_on_dense_random_scenes() {
+    for seed in 0..20 {
+        let (b, s, style, c) = random_scene(seed, 60);
+        let (f, e) = evaluate(&b, &s, style, &c, Vector2::zeros());
+        assert!(e.is_finite());
+        assert!(f.iter().flatten().all(|x| x.is_finite()), "seed {seed}");
+        assert!(f.iter().flatten().any(|x| *x != 0.0), "seed {seed}: a dense packing must interact");
+    }
+}
+
+/// Which interactions got force: the discrete choices of the 2025 law.
+fn applied_pattern(bodies: &[Body], states: &[BodyState], style: PairStyle, coeffs: &CoeffTable, shift: Vector2<f64>) -> Vec<(usize, usize, bool)> {
+    let thetas: Vec<f64> = states.iter().map(|s| s.theta).collect();
+    let mut ff = ForceField::new(Model::Lammps2025, style, coeffs.clone(), bodies, &thetas, 0.0);
+    ff.record_contacts = true;
+    let poses: Vec<Pose> = states.iter().map(|s| Pose::at(s.center + shift)).collect();
+    let twists: Vec<Twist> = states.iter().map(|s| Twist { velocity: s.velocity, omega: s.omega }).collect();
+    ff.compute(&poses, &twists).contacts.iter().map(|c| (c.body_a, c.body_b, c.applied)).collect()
+}
+
+#[test]
+fn forces_are_unchanged_by_a_global_translation() {
+    // The 2025 law makes discrete choices (which contact pair gets force: the first with
+    // δ_a > 0, where δ_a can be a rounding residue when two contacts share a vertex). A
+    // translation may flip such a choice; everything else must be invariant to 1e-9.
+    let mut clean = 0;
+    for seed in 100..120 {
+        let (b, s, style, c) = random_scene(seed, 50);
+        let shift = Vector2::new(37.25, -12.5);
+        let (f0, e0) = evaluate(&b, &s, style, &c, Vector2::zeros());
+        let (f1, e1) = evaluate(&b, &s, style, &c, shift);
+        let scale = f0.iter().flatten().map(|x| x.abs()).fold(1.0, f64::max);
+        let same = f0.iter().flatten().zip(f1.iter().flatten()).all(|(a, b)| (a - b).abs() <= 1e-9 * scale)
+            && (e0 - e1).abs() <= 1e-9 * e0.abs().max(1.0);
+        if same {
+            clean += 1;
+        } else {
+            assert_ne!(
+                applied_pattern(&b, &s, style, &c, Vector2::zeros()),
+                applied_pattern(&b, &s, style, &c, shift),
+                "seed {seed}: forces changed under translation without a discrete contact choice flipping"
+            );
+        }
+    }
+    // Measured: 14 of 20 of these deep-overlap packings have no flipping choice.
+    assert!(clean >= 10, "only {clean} of 20 dense scenes were free of knife-edge contact choices");
+}
+
+#[test]
+fn forces_and_runs_are_bitwise_deterministic() {
+    let (b, s, style, c) = random_scene(7, 80);
+    let a = evaluate(&b, &s, style, &c, Vector2::zeros());
+    let bb = evaluate(&b, &s, style, &c, Vector2::zeros());
+    assert_eq!(format!("{a:?}"), format!("{bb:?}"));
+    let run = || {
+        let thetas: Vec<f64> = s.iter().map(|x| x.theta).collect();
+        let ff = ForceField::new(Model::Lammps2025, style, c.clone(), &b, &thetas, 0.2);
+        let mut sim = Simulation::new(b.clone(), &s, ff, 1e-3, Vector2::new(0.0, -1.0), RotationRule::Richardson);
+        for _ in 0..200 {
+            sim.step();
+        }
+        sim.states()
+    };
+    let (r1, r2) = (run(), run());
+    for (x, y) in r1.iter().zip(&r2) {
+        assert_eq!(x.center.x.to_bits(), y.center.x.to_bits());
+        assert_eq!(x.theta.to_bits(), y.theta.to_bits());
+        assert_eq!(x.omega.to_bits(), y.omega.to_bits());
+    }
+}
+
+#[test]
+fn verlet_reuse_is_invisible_in_trajectories() {
+    // Skin 0 rebuilds the list every step; a large skin reuses it for many steps. The set of
+    // interacting pairs, their roles and order are the same, so results are bitwise equal.
+    let (b, s, style, c) = random_scene(11, 64);
+    let thetas: Vec<f64> = s.iter().map(|x| x.theta).collect();
+    let mut sims: Vec<Simulation> = [0.0, 0.5]
+        .iter()
+        .map(|&skin| {
+            let ff = ForceField::new(Model::Lammps2025, style, c.clone(), &b, &thetas, skin);
+            Simulation::new(b.clone(), &s, ff, 2e-3, Vector2::zeros(), RotationRule::Richardson)
+        })
+        .collect();
+    for _ in 0..300 {
+        for sim in &mut sims {
+            sim.step();
+        }
+    }
+    assert!(sims[1].field.neighbors().builds() < sims[0].field.neighbors().builds() / 4);
+    for (x, y) in sims[0].states().iter().zip(&sims[1].states()) {
+        assert_eq!(x.center.x.to_bits(), y.center.x.to_bits());
+        assert_eq!(x.center.y.to_bits(), y.center.y.to_bits());
+        assert_eq!(x.theta.to_bits(), y.theta.to_bits());
+    }
+}
+
+#[test]
+fn coincident_bodies_give_finite_forces() {
+    let sq = || Body::new(RoundedPolygon::rectangle(1.0, 1.0, 0.1).unwrap(), 1.0).unwrap();
+    let disk = || Body::new(RoundedPolygon::disk(0.3).unwrap(), 1.0).unwrap();
+    let bodies = vec![sq(), sq(), disk(), disk()];
+    let states = vec![BodyState::default(); 4];
+    let style = PairStyle { c_n: 1.0, c_t: 1.0, mu: 0.5, delta_ua: 1.0, cutoff: 0.1 };
+    let coeffs = CoeffTable::new(1, PairCoeff { k_n: 100.0, k_na: 1.0 });
+    let (f, e) = evaluate(&bodies, &states, style, &coeffs, Vector2::zeros());
+    assert!(e.is_finite() && f.iter().flatten().all(|x| x.is_finite()));
+}
+
+#[test]
+fn json_forces_match_the_field() {
+    // The CLI path (scene JSON → forces_of) and the library path agree bitwise.
+    let text = r#"{"params":{"c_n":1,"c_t":0.5,"mu":0.2,"delta_ua":1,"cutoff":0.1,"k_n":100,"k_na":2},
+      "bodies":[{"center":[0,0],"vertices":[[-1,-1],[1,-1],[1,1],[-1,1]],"rounded_radius":0.1,"mass":1},
+                {"center":[2.15,0.3],"theta":0.3,"vertices":[[-1,-1],[1,-1],[1,1],[-1,1]],"rounded_radius":0.1,"mass":1}]}"#;
+    let scene = rapier_dem::scene::Scene::from_json(text, "inline").unwrap();
+    let out = forces_of(&scene);
+    let (f, e) = evaluate(&scene.bodies, &scene.states, scene.style, &scene.coeffs, Vector2::zeros());
+    assert_eq!(out.pe, e);
+    assert_eq!(out.bodies[1].tz, f[1][2]);
+}
