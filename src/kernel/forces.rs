@@ -4,9 +4,11 @@ use nalgebra::Vector2;
 
 use super::body::{rotate_vertex, Body, Pose, Twist};
 use super::contact::ContactRecord;
+use super::contact::ContactKind;
+use super::fraige::{self, AppliedContact, FraigeScratch, HistoryParams, HistoryStore, PairWork};
 use super::lammps2025::{self, PairBody, PairScratch};
 use super::neighbor::VerletList;
-use super::params::{CoeffTable, Model, PairStyle};
+use super::params::{CoeffTable, FrictionHistory, Model, PairStyle};
 
 /// Output of one force evaluation, bodies in input order.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -19,6 +21,14 @@ pub struct Forces {
     pub energy: f64,
     /// Every interaction, when contact recording is on.
     pub contacts: Vec<ContactRecord>,
+    /// Non-conservative force of the j_a excess on each body (corrected law only).
+    pub ja_force: Vec<Vector2<f64>>,
+    /// Torque of the j_a excess on each body.
+    pub ja_torque: Vec<f64>,
+    /// Damping and friction force on each body (corrected law only).
+    pub diss_force: Vec<Vector2<f64>>,
+    /// Damping and friction torque on each body.
+    pub diss_torque: Vec<f64>,
 }
 
 /// The force stage of the kernel: static body data in flat arrays, a Verlet list and the
@@ -35,6 +45,11 @@ pub struct ForceField {
     pub coeffs: CoeffTable,
     /// Whether [`Forces::contacts`] is filled.
     pub record_contacts: bool,
+    /// Friction history (corrected law only); `None` = viscous Coulomb friction.
+    pub history: Option<FrictionHistory>,
+    /// Time step by which history springs advance per evaluation (set by the integrator;
+    /// 0 means springs do not stretch, e.g. a one-off evaluation).
+    pub history_dt: f64,
     rounded: Vec<f64>,
     enclosing: Vec<f64>,
     reach: Vec<f64>,
@@ -46,6 +61,9 @@ pub struct ForceField {
     centers: Vec<Vector2<f64>>,
     neighbors: VerletList,
     scratch: PairScratch,
+    springs: HistoryStore,
+    fraige_scratch: FraigeScratch,
+    applied: Vec<AppliedContact>,
     forces: Forces,
 }
 
@@ -65,6 +83,11 @@ impl ForceField {
             style,
             coeffs,
             record_contacts: false,
+            history: None,
+            history_dt: 0.0,
+            springs: HistoryStore::default(),
+            fraige_scratch: FraigeScratch::default(),
+            applied: Vec::new(),
             rounded: Vec::with_capacity(bodies.len()),
             enclosing: Vec::with_capacity(bodies.len()),
             reach: Vec::with_capacity(bodies.len()),
@@ -120,6 +143,11 @@ impl ForceField {
         &self.world[self.vertex_start[k] as usize..self.vertex_start[k + 1] as usize]
     }
 
+    /// Friction-history springs alive after the last evaluation.
+    pub fn springs(&self) -> &HistoryStore {
+        &self.springs
+    }
+
     /// Forces of the last evaluation.
     pub fn forces(&self) -> &Forces {
         &self.forces
@@ -145,25 +173,69 @@ impl ForceField {
         self.neighbors
             .update(&self.centers, &self.reach[..n], self.style.cutoff);
         let f = &mut self.forces;
-        f.force.clear();
-        f.force.resize(n, Vector2::zeros());
-        f.torque.clear();
-        f.torque.resize(n, 0.0);
+        for v in [&mut f.force, &mut f.ja_force, &mut f.diss_force] {
+            v.clear();
+            v.resize(n, Vector2::zeros());
+        }
+        for v in [&mut f.torque, &mut f.ja_torque, &mut f.diss_torque] {
+            v.clear();
+            v.resize(n, 0.0);
+        }
         f.energy = 0.0;
         f.contacts.clear();
+        self.springs.begin();
         for &(i, j) in self.neighbors.pairs() {
             let (i, j) = (i as usize, j as usize);
             let bi = pair_body(i, &self.centers, &self.world, &self.vertex_start, &self.rounded, &self.enclosing, twists);
             let bj = pair_body(j, &self.centers, &self.world, &self.vertex_start, &self.rounded, &self.enclosing, twists);
-            let coeff = self.coeffs.get(self.body_type[i], self.body_type[j]);
-            let records = if self.record_contacts {
-                Some(&mut f.contacts)
-            } else {
-                None
-            };
+            let (ti, tj) = (self.body_type[i], self.body_type[j]);
+            let coeff = self.coeffs.get(ti, tj);
             let r = match self.model {
                 Model::Lammps2025 => {
+                    let records = if self.record_contacts { Some(&mut f.contacts) } else { None };
                     lammps2025::evaluate_pair(&bi, &bj, &self.style, &coeff, &mut self.scratch, records)
+                }
+                Model::Fraige => {
+                    let history = self.history.as_ref().map(|h| {
+                        let hp = HistoryParams { k_t: h.k_t_for(ti, tj, coeff.k_n), dt: self.history_dt };
+                        (&mut self.springs, hp)
+                    });
+                    let mut work = PairWork::default();
+                    self.applied.clear();
+                    let applied = if self.record_contacts { Some(&mut self.applied) } else { None };
+                    let r = fraige::evaluate_pair(&bi, &bj, &self.style, &coeff, &mut self.fraige_scratch, history, &mut work, applied);
+                    f.ja_force[i] += work.ja_force_i;
+                    f.ja_force[j] -= work.ja_force_i;
+                    f.ja_torque[i] += work.ja_torque_i;
+                    f.ja_torque[j] += work.ja_torque_j;
+                    f.diss_force[i] += work.diss_force_i;
+                    f.diss_force[j] -= work.diss_force_i;
+                    f.diss_torque[i] += work.diss_torque_i;
+                    f.diss_torque[j] += work.diss_torque_j;
+                    let both_disks = bi.is_disk() && bj.is_disk();
+                    for a in &self.applied {
+                        let c = &a.candidate;
+                        let (owner, other) = if c.vertex_on_i { (i, j) } else { (j, i) };
+                        f.contacts.push(ContactRecord {
+                            kind: if both_disks {
+                                ContactKind::DiskDisk
+                            } else if c.vertex_vertex {
+                                ContactKind::VertexVertex
+                            } else {
+                                ContactKind::VertexEdge
+                            },
+                            body_a: owner,
+                            body_b: other,
+                            point_a: c.point,
+                            point_b: c.point,
+                            separation: c.separation,
+                            normal_law: a.normal_law,
+                            force_normal: a.force_normal,
+                            force_tangential: a.force_tangential,
+                            applied: true,
+                        });
+                    }
+                    r
                 }
             };
             f.force[i] += r.force_i;

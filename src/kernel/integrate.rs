@@ -44,6 +44,10 @@ pub struct Simulation {
     force: Vec<Vector2<f64>>,
     torque: Vec<f64>,
     energy: f64,
+    /// Work of the j_a excess and of damping + friction, integrated as LAMMPS does.
+    work_ja: f64,
+    work_diss: f64,
+    prev_nc: Vec<[f64; 6]>,
 }
 
 impl Simulation {
@@ -90,14 +94,49 @@ impl Simulation {
             force: vec![Vector2::zeros(); n],
             torque: vec![0.0; n],
             energy: 0.0,
+            work_ja: 0.0,
+            work_diss: 0.0,
+            prev_nc: vec![[0.0; 6]; n],
             bodies,
         };
         // LAMMPS stores L and derives ω = L/I, also for the first force evaluation.
         for (k, b) in sim.bodies.iter().enumerate() {
             sim.twists[k].omega = sim.angmom[k] / b.izz;
         }
+        sim.field.history_dt = 0.0;
         sim.compute_forces();
+        sim.field.history_dt = dt;
         sim
+    }
+
+    /// Work done by the j_a excess of the cohesive force (corrected law), ½·dt·(F(n)+F(n+1))·v(n+½).
+    pub fn work_ja(&self) -> f64 {
+        self.work_ja
+    }
+
+    /// Work done by damping and friction (corrected law), integrated likewise.
+    pub fn work_diss(&self) -> f64 {
+        self.work_diss
+    }
+
+    /// KE + PE − w_ja − w_diss: conserved by the corrected law up to O(dt²).
+    pub fn conserved_energy(&self) -> f64 {
+        self.kinetic_energy() + self.energy - self.work_ja - self.work_diss
+    }
+
+    fn nc_loads(&self, k: usize) -> [f64; 6] {
+        let f = self.field.forces();
+        if f.ja_force.len() <= k {
+            return [0.0; 6];
+        }
+        [
+            f.ja_force[k].x,
+            f.ja_force[k].y,
+            f.ja_torque[k],
+            f.diss_force[k].x,
+            f.diss_force[k].y,
+            f.diss_torque[k],
+        ]
     }
 
     /// Steps taken so far.
@@ -204,12 +243,26 @@ impl Simulation {
             let turns = ((prev - wrapped) / std::f64::consts::TAU).round();
             self.phi[k] = wrapped + turns * std::f64::consts::TAU;
         }
+        for k in 0..self.bodies.len() {
+            self.prev_nc[k] = self.nc_loads(k);
+        }
+        self.field.history_dt = dt;
         self.compute_forces();
         for k in 0..self.bodies.len() {
             let b = &self.bodies[k];
             if b.fixed {
                 continue;
             }
+            // Work tallies with the half-step velocities, as LAMMPS's fix does.
+            let (now, before) = (self.nc_loads(k), self.prev_nc[k]);
+            let tw = &self.twists[k];
+            let rate = |o: usize| {
+                (before[o] + now[o]) * tw.velocity.x
+                    + (before[o + 1] + now[o + 1]) * tw.velocity.y
+                    + (before[o + 2] + now[o + 2]) * tw.omega
+            };
+            self.work_ja += dtf * rate(0);
+            self.work_diss += dtf * rate(3);
             let tw = &mut self.twists[k];
             tw.velocity += self.force[k] * (dtf / b.mass);
             self.angmom[k] += dtf * self.torque[k];
@@ -231,7 +284,7 @@ fn perp(u: Vector2<f64>) -> Vector2<f64> {
 }
 
 /// Richardson update of the half-angle rotor with a = ω·dt/2 (design note §4.2).
-fn richardson(u: Vector2<f64>, a: f64) -> Vector2<f64> {
+pub fn richardson(u: Vector2<f64>, a: f64) -> Vector2<f64> {
     let full = normalize(u + perp(u) * a);
     let mut half = normalize(u + perp(u) * (0.5 * a));
     half = normalize(half + perp(half) * (0.5 * a));
@@ -239,7 +292,7 @@ fn richardson(u: Vector2<f64>, a: f64) -> Vector2<f64> {
 }
 
 /// Rapier's linearised turn by atan(ω·dt), applied to the half-angle rotor.
-fn linearized(u: Vector2<f64>, w_dt: f64) -> Vector2<f64> {
+pub fn linearized(u: Vector2<f64>, w_dt: f64) -> Vector2<f64> {
     let half = 0.5 * w_dt.atan();
     let (s, c) = half.sin_cos();
     Vector2::new(c * u.x - s * u.y, s * u.x + c * u.y)

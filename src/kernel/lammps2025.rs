@@ -9,64 +9,7 @@ use nalgebra::Vector2;
 use super::contact::{self, ContactKind, ContactRecord, EdgeFeature};
 use super::law::{self, EPS};
 use super::params::{PairCoeff, PairStyle};
-
-/// One body of a pair, as the pair routine sees it.
-#[derive(Debug, Clone, Copy)]
-pub struct PairBody<'a> {
-    /// Body index (LAMMPS tag order: a lower index is a lower tag).
-    pub index: usize,
-    /// Centre of mass.
-    pub center: Vector2<f64>,
-    /// Space-frame vertex positions.
-    pub verts: &'a [Vector2<f64>],
-    /// Rounded radius.
-    pub rr: f64,
-    /// Enclosing radius (LAMMPS `er`).
-    pub er: f64,
-    /// Centre velocity.
-    pub velocity: Vector2<f64>,
-    /// Angular velocity.
-    pub omega: f64,
-}
-
-impl PairBody<'_> {
-    fn is_disk(&self) -> bool {
-        self.verts.len() == 1
-    }
-    fn num_edges(&self) -> usize {
-        super::shape::edge_count(self.verts.len())
-    }
-    fn edge(&self, e: usize) -> (Vector2<f64>, Vector2<f64>) {
-        (self.verts[e], self.verts[(e + 1) % self.verts.len()])
-    }
-}
-
-/// Forces, torques and energy of one pair evaluation.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct PairResult {
-    /// Force on body i.
-    pub force_i: Vector2<f64>,
-    /// Torque on body i.
-    pub torque_i: f64,
-    /// Force on body j.
-    pub force_j: Vector2<f64>,
-    /// Torque on body j.
-    pub torque_j: f64,
-    /// Pair energy as LAMMPS tallies it.
-    pub energy: f64,
-}
-
-impl PairResult {
-    fn add(&mut self, on_i: bool, f: Vector2<f64>, lever: Vector2<f64>) {
-        if on_i {
-            self.force_i += f;
-            self.torque_i += law::cross(lever, f);
-        } else {
-            self.force_j += f;
-            self.torque_j += law::cross(lever, f);
-        }
-    }
-}
+pub use super::pair::{PairBody, PairResult};
 
 /// A vertex–edge contact waiting for resolution (§2.5d, §2.7).
 #[derive(Debug, Clone, Copy)]

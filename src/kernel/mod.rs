@@ -4,10 +4,12 @@
 pub mod body;
 pub mod contact;
 pub mod forces;
+pub mod fraige;
 pub mod integrate;
 pub mod lammps2025;
 pub mod law;
 pub mod neighbor;
+pub mod pair;
 pub mod params;
 pub mod shape;
 
@@ -16,5 +18,5 @@ pub use contact::{ContactKind, ContactRecord};
 pub use forces::{ForceField, Forces};
 pub use integrate::{RotationRule, Simulation};
 pub use neighbor::VerletList;
-pub use params::{CoeffTable, Model, PairCoeff, PairStyle, ParamError};
+pub use params::{CoeffTable, FrictionHistory, Model, PairCoeff, PairStyle, ParamError};
 pub use shape::{RoundedPolygon, ShapeError};

@@ -9,6 +9,9 @@ pub enum Model {
     #[default]
     #[serde(rename = "lammps-2025")]
     Lammps2025,
+    /// The corrected Fraige law: momentum-conserving, Coulomb friction, continuous energy.
+    #[serde(rename = "fraige")]
+    Fraige,
 }
 
 impl Model {
@@ -16,6 +19,7 @@ impl Model {
     pub fn name(self) -> &'static str {
         match self {
             Model::Lammps2025 => "lammps-2025",
+            Model::Fraige => "fraige",
         }
     }
 
@@ -23,6 +27,7 @@ impl Model {
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
             "lammps-2025" => Some(Model::Lammps2025),
+            "fraige" => Some(Model::Fraige),
             _ => None,
         }
     }
@@ -129,5 +134,27 @@ impl CoeffTable {
     pub fn get(&self, i: u32, j: u32) -> PairCoeff {
         let clamp = |t: u32| (t as usize).clamp(1, self.ntypes) - 1;
         self.table[clamp(i) * self.ntypes + clamp(j)]
+    }
+}
+
+/// Friction history of the corrected law: a tangential spring per contact.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct FrictionHistory {
+    /// Tangential stiffness for every type pair without an override; `None` = 2/7·k_n.
+    pub k_t: Option<f64>,
+    /// Per type pair overrides `((I, J), k_t)`, symmetric.
+    pub per_type: Vec<((u32, u32), f64)>,
+}
+
+impl FrictionHistory {
+    /// The tangential stiffness of a type pair with normal stiffness `k_n`.
+    pub fn k_t_for(&self, i: u32, j: u32, k_n: f64) -> f64 {
+        self.per_type
+            .iter()
+            .rev()
+            .find(|((a, b), _)| (*a, *b) == (i, j) || (*a, *b) == (j, i))
+            .map(|(_, k)| *k)
+            .or(self.k_t)
+            .unwrap_or(2.0 / 7.0 * k_n)
     }
 }

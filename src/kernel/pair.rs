@@ -1,0 +1,77 @@
+//! One pair of bodies as the pair routines of every law see it.
+
+use nalgebra::Vector2;
+
+use super::law;
+
+/// One body of a pair, as the pair routine sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct PairBody<'a> {
+    /// Body index (LAMMPS tag order: a lower index is a lower tag).
+    pub index: usize,
+    /// Centre of mass.
+    pub center: Vector2<f64>,
+    /// Space-frame vertex positions.
+    pub verts: &'a [Vector2<f64>],
+    /// Rounded radius.
+    pub rr: f64,
+    /// Enclosing radius (LAMMPS `er`).
+    pub er: f64,
+    /// Centre velocity.
+    pub velocity: Vector2<f64>,
+    /// Angular velocity.
+    pub omega: f64,
+}
+
+impl PairBody<'_> {
+    /// LAMMPS `radius`: the centre-based reach (enclosing + rounded; rounded for a disk).
+    pub fn bounding(&self) -> f64 {
+        if self.is_disk() {
+            self.rr
+        } else {
+            self.er + self.rr
+        }
+    }
+
+    /// True for a disk (one vertex).
+    pub fn is_disk(&self) -> bool {
+        self.verts.len() == 1
+    }
+    /// Number of edges (0, 1 or n).
+    pub fn num_edges(&self) -> usize {
+        super::shape::edge_count(self.verts.len())
+    }
+    /// End points of edge `e`.
+    pub fn edge(&self, e: usize) -> (Vector2<f64>, Vector2<f64>) {
+        (self.verts[e], self.verts[(e + 1) % self.verts.len()])
+    }
+}
+
+/// Forces, torques and energy of one pair evaluation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct PairResult {
+    /// Force on body i.
+    pub force_i: Vector2<f64>,
+    /// Torque on body i.
+    pub torque_i: f64,
+    /// Force on body j.
+    pub force_j: Vector2<f64>,
+    /// Torque on body j.
+    pub torque_j: f64,
+    /// Pair energy as LAMMPS tallies it.
+    pub energy: f64,
+}
+
+impl PairResult {
+    /// Adds force `f` at lever `lever` to body i (`on_i`) or j.
+    pub fn add(&mut self, on_i: bool, f: Vector2<f64>, lever: Vector2<f64>) {
+        if on_i {
+            self.force_i += f;
+            self.torque_i += law::cross(lever, f);
+        } else {
+            self.force_j += f;
+            self.torque_j += law::cross(lever, f);
+        }
+    }
+}
+
