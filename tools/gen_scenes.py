@@ -43,13 +43,14 @@ def rnd(x):
 class Geo:
     """Space-frame geometry of one body as LAMMPS sees it."""
 
-    __slots__ = ("idx", "tag", "x", "y", "rr", "n", "p", "er", "radius", "edges")
+    __slots__ = ("idx", "tag", "x", "y", "rr", "n", "p", "er", "radius", "edges", "type")
 
     def __init__(self, body, idx):
         self.idx = idx
         self.tag = idx + 1
         self.x, self.y = float(body["center"][0]), float(body["center"][1])
         self.rr = float(body["rounded_radius"])
+        self.type = int(body.get("type", 1))
         self.n = len(body["vertices"])
         if self.n == 1:
             d = [(0.0, 0.0)]
@@ -69,7 +70,8 @@ class Geo:
 
 
 class PairReport:
-    __slots__ = ("i", "j", "branches", "knife", "contacts", "n_inter", "min_rel_R", "evaluated")
+    __slots__ = ("i", "j", "branches", "knife", "contacts", "n_inter", "min_rel_R", "evaluated",
+                 "energy")
 
     def __init__(self, i, j):
         self.i, self.j = i, j
@@ -79,6 +81,18 @@ class PairReport:
         self.n_inter = 0
         self.min_rel_R = math.inf   # min over interactions of R / (rr_A + rr_B)
         self.evaluated = False
+        self.energy = 0.0           # sum of e(R) over all interactions, as LAMMPS tallies it
+
+
+def energy(R, params):
+    """Pair energy e(R) of the normal law (design note 2.2); used only as a self-check."""
+    rc, k_n, k_na = params["cutoff"], params["k_n"], params["k_na"]
+    s = k_na * rc
+    if R <= 0.0:
+        return (0.5 * k_n * R + s) * R
+    if R <= rc:
+        return (-0.5 * k_na * R + s) * R
+    return 0.0
 
 
 def _near(val, thr, scale=1.0, rel=KNIFE_REL):
@@ -131,6 +145,7 @@ def _vae(A, B, params, rep, rel):
                 if _near(R, 0.0, rel=rel) or _near(R, e_thr, rel=rel):
                     rep.knife.append("edge R vs 0/EPS*rmin")
                 rep.n_inter += 1
+                rep.energy += energy(R, params)
                 rep.min_rel_R = min(rep.min_rel_R, R / cd if cd > 0 else R)
                 if R < e_thr:
                     rep.contacts.append((A.idx, a, B.idx, ei, (pax, pay), (hx, hy), R))
@@ -155,6 +170,7 @@ def _vae(A, B, params, rep, rel):
                 if _near(R, 0.0, rel=rel):
                     rep.knife.append("vertex-vertex R vs 0")
                 rep.n_inter += 1
+                rep.energy += energy(R, params)
                 rep.min_rel_R = min(rep.min_rel_R, R / cd if cd > 0 else R)
                 rep.branches.add("overlap" if R < 0 else "cohesive")
                 if A.tag < B.tag or A.n == 1:
@@ -211,6 +227,7 @@ def classify_pair(gi, gj, params, rel=KNIFE_REL):
             rep.branches.add("beyond-cutoff")
         else:
             rep.n_inter = 1
+            rep.energy = energy(R, params)
             rep.min_rel_R = R / (gi.rr + gj.rr)
             rep.branches.add("overlap" if R < 0 else ("tiny-contact" if R <= EPS * rmin
                                                      else "cohesive"))
@@ -293,20 +310,27 @@ def classify_scene(scene, rel=KNIFE_REL, new_index=None):
     rc = params["cutoff"]
     pairs = ([(min(k, new_index), max(k, new_index)) for k in range(n) if k != new_index]
              if new_index is not None else [(i, j) for i in range(n) for j in range(i + 1, n)])
+    coeff = {}
+    for pc in scene.get("pair_coeff", []):
+        a, b = sorted(int(t) for t in pc["types"])
+        coeff[(a, b)] = (float(pc["k_n"]), float(pc["k_na"]))
     for i, j in pairs:
         gi, gj = geos[i], geos[j]
+        kk = coeff.get(tuple(sorted((gi.type, gj.type))))
+        pp = params if kk is None else dict(params, k_n=kk[0], k_na=kk[1])
         # cheap prefilter far outside the skip threshold
         r = math.hypot(gi.x - gj.x, gi.y - gj.y)
         if r > 1.01 * (gi.radius + gj.radius + rc) + 1e-6:
             if len(pairs) < 50:
                 branches.add("skip-rule")
             continue
-        rep = classify_pair(gi, gj, params, rel=rel)
+        rep = classify_pair(gi, gj, pp, rel=rel)
         knife += [(i, j, k) for k in rep.knife]
         branches |= rep.branches
         if rep.evaluated:
             reports.append(rep)
-    return {"knife": knife, "branches": branches, "reports": reports}
+    return {"knife": knife, "branches": branches, "reports": reports,
+            "energy": sum(r.energy for r in reports)}
 
 
 # ============================================================================================
@@ -619,7 +643,8 @@ def _place(rng, placement, regime, picker, long_faces=False):
     elif placement in ("disk-vertex", "disk-edge"):
         famA, famB = picker.pick(), "disk"
     else:
-        famA, famB = picker.pick(), picker.pick()
+        famA = picker.pick()
+        famB = famA if rng.random() < 0.25 else picker.pick()
     sizeA = rng.uniform(1.0, 2.0) if long_faces else None
     sizeB = rng.uniform(1.0, 2.0) if long_faces else None
     if long_faces:
@@ -707,8 +732,9 @@ def _place(rng, placement, regime, picker, long_faces=False):
     return params, bA, bB, (famA, famB)
 
 
-def gen_two_body(rng, placement, regime, picker, max_tries=2000):
+def gen_two_body(rng, placement, regime, picker, max_tries=20000):
     """A knife-edge-free two-body scene for (placement, regime); returns (scene, info)."""
+    want_contacts = 4 if rng.random() < 0.4 else 3
     for _ in range(max_tries):
         long_faces = placement in ("parallel-edges", "multi-contact")
         params, bA, bB, fams = _place(rng, placement, regime, picker, long_faces)
@@ -724,7 +750,7 @@ def gen_two_body(rng, placement, regime, picker, max_tries=2000):
             continue   # cores too deep in each other
         if placement == "multi-contact":
             nc = max([len(r.contacts) for r in rep["reports"]] + [0])
-            if nc < 3:
+            if nc < want_contacts:
                 continue
         return sc, {"branches": sorted(rep["branches"]), "shapes": "-".join(fams)}
     raise RuntimeError("could not place %s/%s" % (placement, regime))
@@ -732,8 +758,8 @@ def gen_two_body(rng, placement, regime, picker, max_tries=2000):
 
 def two_body_schedule(total=360):
     """(placement, regime) list."""
-    plan = {"disk-disk": 35, "disk-vertex": 30, "disk-edge": 35, "vertex-vertex": 55,
-            "vertex-edge": 75, "parallel-edges": 70, "multi-contact": 30, "skip": 30}
+    plan = {"disk-disk": 40, "disk-vertex": 30, "disk-edge": 35, "vertex-vertex": 55,
+            "vertex-edge": 75, "parallel-edges": 70, "multi-contact": 30, "skip": 25}
     scale = total / float(sum(plan.values()))
     out = []
     for pl, cnt in plan.items():
@@ -834,9 +860,33 @@ def gen_trajectory_scene(rng, kind, steps=1200, dt=1e-3, snapshot_every=50):
                                        min_rel_R=-0.2)
         gravity = (0.0, 0.0)
         pcs = [{"types": [1, 2], "k_n": 2000.0, "k_na": params["k_na"]}]
+        snapshot_every = 100
     else:
         raise ValueError(kind)
     return scene_of(params, bodies, pcs, gravity, steps=steps, dt=dt,
+                    snapshot_every=snapshot_every)
+
+
+def gen_small_run_scene(rng, nbodies=None, steps=400, dt=1e-3, snapshot_every=50):
+    """A small random run scene (4-8 mobile bodies converging, sometimes on a fixed floor with
+    gravity), for the live trajectory check."""
+    n = nbodies or rng.randint(4, 8)
+    params = random_params(rng)
+    if params["cutoff"] == 0.0 and rng.random() < 0.7:
+        params["cutoff"] = rnd(rng.uniform(0.05, 0.2))
+    params["k_n"] = rnd(rng.uniform(200.0, 1000.0))
+    params["k_na"] = rnd(rng.uniform(0.0, 5.0))
+    base, gravity = [], (0.0, 0.0)
+    if rng.random() < 0.5:
+        base = [{"center": [0.0, -2.4], "theta": rnd(rng.uniform(-0.05, 0.05)),
+                 "vertices": [[-3.0, -0.3], [3.0, -0.3], [3.0, 0.3], [-3.0, 0.3]],
+                 "rounded_radius": 0.1, "mass": 1.0, "velocity": [0.0, 0.0], "omega": 0.0,
+                 "type": 1, "fixed": True}]
+        gravity = (0.0, -rnd(rng.uniform(0.5, 3.0)))
+    params, bodies = gen_many_body(rng, n, spacing=1.3, params=params, velocity_scale=0.4,
+                                   converge=0.5, rr_range=(0.1, 0.25), size_range=(0.3, 0.5),
+                                   jitter=0.08, base=base, min_rel_R=-0.2)
+    return scene_of(params, bodies, random_pair_coeff(rng), gravity, steps=steps, dt=dt,
                     snapshot_every=snapshot_every)
 
 

@@ -229,7 +229,10 @@ def _build_case(scene, mode, skin=None, box_pad=None):
         cmds.append("fix 1 mobile nve/body")
         if mode == "run":
             g = scene.get("gravity", [0.0, 0.0])
-            gm = math.hypot(float(g[0]), float(g[1]))
+            # LAMMPS normalises the vector with sqrt(gx^2 + gy^2) and multiplies by MAG: with MAG
+            # computed the same way the acceleration is MAG*(g/MAG), exactly g when axis-aligned
+            gx, gy = float(g[0]), float(g[1])
+            gm = math.sqrt(gx * gx + gy * gy)
             if gm > 0.0:
                 cmds.append("fix 2 mobile gravity %s vector %s %s 0" % (_r(gm), _r(g[0]), _r(g[1])))
     cmds.append("fix 3 all enforce2d")
@@ -521,8 +524,11 @@ def main(argv):
             return 3
         _worker_main()
         return 0
+    # accept (and ignore) "--engine kernel" so the oracle can stand in for the Rust CLI
+    if len(argv) == 4 and argv[0] == "run" and argv[2] == "--engine" and argv[3] == "kernel":
+        argv = argv[:2]
     if len(argv) != 2 or argv[0] not in ("forces", "run"):
-        sys.stderr.write("usage: lammps_oracle.py forces|run SCENE.json\n")
+        sys.stderr.write("usage: lammps_oracle.py forces|run SCENE.json [--engine kernel]\n")
         return 2
     if not os.path.exists(_worker_python()) or (_worker_python() == sys.executable
                                                 and not _can_import_lammps_here()):
