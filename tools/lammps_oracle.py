@@ -260,7 +260,6 @@ def _build_case(scene, mode, skin=None, box_pad=None):
 # --------------------------------------------------------------------------------------------
 
 def _worker_eval(case):
-    import ctypes  # noqa: F401
     import lammps
     from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
 
