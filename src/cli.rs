@@ -177,8 +177,22 @@ pub fn run(path: &str, engine: Engine) -> Result<String, CliError> {
     let spec = scene.run_spec(path)?;
     let out = match engine {
         Engine::Kernel => run_kernel(&scene, spec.steps, spec.dt, spec.snapshot_every, RotationRule::Richardson),
-        Engine::Rapier => return Err(CliError::EngineUnavailable("rapier (not yet available)")),
-        Engine::RapierF32 => return Err(CliError::EngineUnavailable("rapier-f32 (not yet available)")),
+        #[cfg(feature = "f64")]
+        Engine::Rapier => crate::rapier::f64::run_scene(&scene, spec).map_err(|e| SceneError::Invalid {
+            file: path.to_string(),
+            path: "bodies".into(),
+            message: e.to_string(),
+        })?,
+        #[cfg(not(feature = "f64"))]
+        Engine::Rapier => return Err(CliError::EngineUnavailable("rapier (build with feature f64)")),
+        #[cfg(feature = "f32")]
+        Engine::RapierF32 => crate::rapier::f32::run_scene(&scene, spec).map_err(|e| SceneError::Invalid {
+            file: path.to_string(),
+            path: "bodies".into(),
+            message: e.to_string(),
+        })?,
+        #[cfg(not(feature = "f32"))]
+        Engine::RapierF32 => return Err(CliError::EngineUnavailable("rapier-f32 (build with feature f32)")),
     };
     check_finite(
         "run",

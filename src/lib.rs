@@ -10,3 +10,9 @@ pub mod kernel;
 pub mod record;
 pub mod cli;
 pub mod scene;
+pub mod rapier;
+
+// The README's code blocks are compiled and run as doc tests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;

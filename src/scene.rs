@@ -7,7 +7,7 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use crate::kernel::{
-    Body, BodyState, CoeffTable, ForceField, Model, PairCoeff, PairStyle, RoundedPolygon,
+    Body, BodyState, CoeffTable, ForceField, FrictionHistory, Model, PairCoeff, PairStyle, RoundedPolygon,
     RotationRule, Simulation,
 };
 
@@ -74,6 +74,18 @@ pub struct PairCoeffFile {
     pub k_n: f64,
     /// Cohesive stiffness.
     pub k_na: f64,
+    /// Tangential spring stiffness of friction history (corrected law with `history` only).
+    #[serde(default)]
+    pub k_t: Option<f64>,
+}
+
+/// `history` of a scene file: friction history of the corrected law.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct HistoryFile {
+    /// Tangential spring stiffness; default 2/7·k_n of each type pair.
+    #[serde(default)]
+    pub k_t: Option<f64>,
 }
 
 /// One body of a scene file.
@@ -123,6 +135,9 @@ pub struct SceneFile {
     /// Gravity acceleration.
     #[serde(default)]
     pub gravity: Option<[f64; 2]>,
+    /// Friction history (corrected law only).
+    #[serde(default)]
+    pub history: Option<HistoryFile>,
     /// The bodies.
     pub bodies: Vec<BodyFile>,
     /// Number of steps (run, record, bench).
@@ -162,6 +177,8 @@ pub struct Scene {
     pub bodies: Vec<Body>,
     /// Initial states, input order.
     pub states: Vec<BodyState>,
+    /// Friction history (corrected law only).
+    pub history: Option<FrictionHistory>,
     steps: Option<i64>,
     dt: Option<f64>,
     snapshot_every: Option<i64>,
@@ -332,6 +349,19 @@ impl Scene {
         if max_type > 4096 {
             return Err(cx.invalid("type", format!("type {max_type} is too large (at most 4096 types)")));
         }
+        let mut history = match raw.history {
+            None => None,
+            Some(h) => {
+                if model != Model::Fraige {
+                    return Err(cx.invalid("history", "friction history needs \"model\": \"fraige\""));
+                }
+                let k_t = match h.k_t {
+                    Some(k) => Some(cx.at_least("history.k_t", k, 0.0, true)?),
+                    None => None,
+                };
+                Some(FrictionHistory { k_t, per_type: vec![] })
+            }
+        };
         let mut coeffs = CoeffTable::new(max_type as usize, default);
         for (k, e) in entries.iter().enumerate() {
             let c = PairCoeff {
@@ -339,6 +369,14 @@ impl Scene {
                 k_na: cx.at_least(&format!("pair_coeff[{k}].k_na"), e.k_na, 0.0, false)?,
             };
             coeffs.set(e.types[0] as u32, e.types[1] as u32, c);
+            if let Some(k_t) = e.k_t {
+                let path = format!("pair_coeff[{k}].k_t");
+                let k_t = cx.at_least(&path, k_t, 0.0, true)?;
+                let h = history
+                    .as_mut()
+                    .ok_or_else(|| cx.invalid(path, "k_t needs a top-level \"history\" (and \"model\": \"fraige\")"))?;
+                h.per_type.push(((e.types[0] as u32, e.types[1] as u32), k_t));
+            }
         }
         Ok(Scene {
             model,
@@ -347,6 +385,7 @@ impl Scene {
             gravity,
             bodies,
             states,
+            history,
             steps: raw.steps,
             dt: raw.dt,
             snapshot_every: raw.snapshot_every,
@@ -380,14 +419,16 @@ impl Scene {
     /// A kernel force field for this scene, vertices laid out at the initial angles.
     pub fn force_field(&self, skin: f64) -> ForceField {
         let thetas: Vec<f64> = self.states.iter().map(|s| s.theta).collect();
-        ForceField::new(
+        let mut field = ForceField::new(
             self.model,
             self.style,
             self.coeffs.clone(),
             &self.bodies,
             &thetas,
             skin,
-        )
+        );
+        field.history = self.history.clone();
+        field
     }
 
     /// A default Verlet skin for runs: a fifth of the mean bounding radius (never zero).

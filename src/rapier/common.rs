@@ -1,0 +1,137 @@
+//! Precision-independent parts of the plugin: errors, settings, rotation helpers.
+
+use crate::kernel::{BodyError, ParamError, ShapeError};
+use nalgebra::Vector2;
+
+/// Why the stage refused a request or could not step. Handles are given as raw
+/// `(index, generation)` parts, the same for both precisions.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DemError {
+    /// The shape is not a valid rounded polygon.
+    #[error("bad shape: {0}")]
+    Shape(#[from] ShapeError),
+    /// Rapier/parry cannot build a collider for the shape.
+    #[error("bad shape: {0}")]
+    BadShape(String),
+    /// Mass, inertia or type out of range.
+    #[error("bad body: {0}")]
+    Body(#[from] BodyError),
+    /// A law parameter out of range.
+    #[error("bad parameter: {0}")]
+    Param(#[from] ParamError),
+    /// No such rigid body in the set.
+    #[error("unknown rigid body {0:?}")]
+    UnknownBody((u32, u32)),
+    /// No such collider in the set.
+    #[error("unknown collider {0:?}")]
+    UnknownCollider((u32, u32)),
+    /// The collider has no parent body.
+    #[error("collider {0:?} has no parent body")]
+    NoParent((u32, u32)),
+    /// The body already has a DEM collider.
+    #[error("rigid body {0:?} already has a DEM collider")]
+    AlreadyRegistered((u32, u32)),
+    /// A registered body is no longer in the set (unregister it before removing it).
+    #[error("registered rigid body {0:?} is missing from the set")]
+    MissingBody((u32, u32)),
+    /// No grain with this registration index.
+    #[error("no DEM grain with index {0}")]
+    UnknownIndex(usize),
+    /// Velocities were asked before any force evaluation.
+    #[error("no force evaluation yet: call evaluate first")]
+    NotEvaluated,
+    /// dt not finite and > 0.
+    #[error("time step must be finite and > 0, got {0}")]
+    BadTimeStep(f64),
+    /// The given angle does not match the body's Rapier rotation.
+    #[error("angle {given} does not match the body's rotation ({rapier} rad)")]
+    AngleMismatch {
+        /// The angle given.
+        given: f64,
+        /// The angle of Rapier's rotation.
+        rapier: f64,
+    },
+}
+
+/// How the orientation of dynamic DEM bodies advances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DemRotation {
+    /// After each Rapier step the rotation is set by LAMMPS's Richardson rule with the step's
+    /// angular velocity (kernel `RotationRule::Richardson`): equals LAMMPS to round-off.
+    #[default]
+    Richardson,
+    /// Rapier's own linearised rotation (a turn by atan(ω·dt) per step; kernel
+    /// `RotationRule::Linearized`).
+    Rapier,
+}
+
+/// Settings of a DEM stage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DemSettings {
+    /// Rotation rule of dynamic grains.
+    pub rotation: DemRotation,
+    /// Verlet skin of the candidate list; `None` = 0.2 × the mean bounding radius.
+    pub verlet_skin: Option<f64>,
+    /// Whether the per-contact forces of the last step are kept (`contacts()`).
+    pub record_contacts: bool,
+}
+
+impl Default for DemSettings {
+    fn default() -> Self {
+        Self {
+            rotation: DemRotation::Richardson,
+            verlet_skin: None,
+            record_contacts: true,
+        }
+    }
+}
+
+/// Result of checking Rapier's narrow-phase pairs against the kernel's candidates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct CandidateReport {
+    /// Pairs in the kernel's Verlet list.
+    pub kernel_candidates: usize,
+    /// Pairs with at least one interaction within the cutoff in the last evaluation.
+    pub interacting: usize,
+    /// DEM–DEM pairs in Rapier's narrow phase.
+    pub rapier_pairs: usize,
+    /// Interacting pairs Rapier does not list.
+    pub missing_in_rapier: usize,
+}
+
+/// Re-wraps `wrapped` to the branch nearest `prev` (continuous angles).
+pub(crate) fn unwrap_angle(prev: f64, wrapped: f64) -> f64 {
+    let turns = ((prev - wrapped) / std::f64::consts::TAU).round();
+    wrapped + turns * std::f64::consts::TAU
+}
+
+#[inline]
+fn normalize(u: Vector2<f64>) -> Vector2<f64> {
+    u * (1.0 / u.norm_squared().sqrt())
+}
+
+#[inline]
+fn perp(u: Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(-u.y, u.x)
+}
+
+/// LAMMPS's Richardson update of a 2D half-angle rotor with a = ω·dt/2 (the same operations
+/// as the kernel's `RotationRule::Richardson`).
+pub(crate) fn richardson_step(u: Vector2<f64>, a: f64) -> Vector2<f64> {
+    let full = normalize(u + perp(u) * a);
+    let mut half = normalize(u + perp(u) * (0.5 * a));
+    half = normalize(half + perp(half) * (0.5 * a));
+    normalize(half * 2.0 - full)
+}
+
+/// (cos φ, sin φ) of a half-angle rotor (cos φ/2, sin φ/2).
+pub(crate) fn rot_of_rotor(u: Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(u.x * u.x - u.y * u.y, 2.0 * u.x * u.y)
+}
+
+/// The half-angle rotor of angle φ.
+pub(crate) fn half_rotor(phi: f64) -> Vector2<f64> {
+    let (s, c) = (0.5 * phi).sin_cos();
+    Vector2::new(c, s)
+}
+

@@ -1,0 +1,115 @@
+//! The Rapier 0.36 plugin: DEM rounded polygons inside an ordinary Rapier 2D world.
+//!
+//! One source (`stage.rs`) is compiled once per precision, as Rapier builds `rapier2d` and
+//! `rapier2d-f64` from one tree: [`f64`] (feature `f64`, `rapier2d-f64`) and [`f32`] (feature
+//! `f32`, `rapier2d`). The features are additive; the kernel stays f64 in both.
+//!
+//! # How it works
+//! - A [`f64::DemStage`] holds the registry of DEM colliders (a kernel
+//!   [`RoundedPolygon`](crate::kernel::RoundedPolygon), mass, moment of inertia, type) in
+//!   registration order. Pair roles follow that order (i = the lower index), as in the kernel.
+//! - Its hooks ([`f64::DemHooks`]) return `None` from `filter_contact_pair` for every DEM–DEM
+//!   pair (walls included): Rapier computes no manifold and applies no impulse, but the pair
+//!   stays in `NarrowPhase::contact_pairs` (verified in `tests/rapier_plugin.rs`). Pairs of a
+//!   DEM collider with an ordinary collider keep Rapier's normal contact (or go to the user's
+//!   own hooks, chained with [`f64::DemStage::hooks_with`]).
+//! - Once per step the stage reads the current poses and velocities of the DEM bodies,
+//!   computes the kernel forces and writes them as user forces and torques (`reset_forces`,
+//!   `add_force`, `add_torque`: the stage owns the user force of DEM bodies). Then Rapier
+//!   steps. With one solver substep Rapier's integration is semi-implicit Euler, which with
+//!   the half-kick start is exactly LAMMPS's velocity-Verlet position sequence.
+//! - Candidate pairs come from the kernel's own Verlet list over the grains' current centres,
+//!   rebuilt whenever a grain has moved more than half the skin since the last build (a
+//!   teleport too): no pair of the kernel's geometric rule (centre distance ≤ bounding_i +
+//!   bounding_j + cutoff) is ever missed, whatever Rapier's prediction distance. Rapier's
+//!   narrow-phase pairs are one step old and depend on the colliders' AABB margins; they are
+//!   checked against the kernel in the tests ([`f64::DemStage::check_narrow_phase`]) but
+//!   never relied on. DEM colliders keep a zero contact skin, so that their ordinary Rapier
+//!   contacts with non-DEM colliders have no gap.
+//! - Fixed and kinematic bodies with DEM colliders are walls: the kernel uses their Rapier
+//!   velocity and gives them no force (infinite mass).
+//!
+//! # Drop into a Rapier project
+//! The user's loop changes by one call: `dem.step(...)` replaces `pipeline.step(...)`, with the
+//! user's hooks as an argument (chained after the DEM hooks).
+//! ```
+//! use rapier2d_f64::prelude::*;
+//! use rapier_dem::kernel::{PairCoeff, PairStyle, RoundedPolygon};
+//! use rapier_dem::rapier::f64::{dem_integration_parameters, DemCollider, DemStage};
+//!
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let mut bodies = RigidBodySet::new();
+//! let mut colliders = ColliderSet::new();
+//! let mut dem = DemStage::new(
+//!     PairStyle { c_n: 0.1, c_t: 0.1, mu: 0.1, delta_ua: 0.5, cutoff: 0.1 },
+//!     PairCoeff { k_n: 100.0, k_na: 2.0 },
+//! )?;
+//! // A wall and a grain: ordinary Rapier bodies, each with a DEM collider.
+//! dem.insert_body(&mut bodies, &mut colliders, RigidBodyBuilder::fixed(),
+//!                 DemCollider::new(RoundedPolygon::rectangle(20.0, 0.5, 0.05)?, 1.0))?;
+//! let grain = dem.insert_body(&mut bodies, &mut colliders,
+//!                             RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 0.9)),
+//!                             DemCollider::new(RoundedPolygon::regular(6, 0.5, 0.05)?, 1.0))?;
+//! // Ordinary Rapier objects keep working next to the grains.
+//! let ball = bodies.insert(RigidBodyBuilder::dynamic().translation(Vector::new(3.0, 2.0)));
+//! colliders.insert_with_parent(ColliderBuilder::ball(0.3), ball, &mut bodies);
+//!
+//! let params = dem_integration_parameters(1e-3); // one substep, no CCD, no speed cap
+//! let gravity = Vector::new(0.0, -9.81);
+//! let (mut pipeline, mut islands) = (PhysicsPipeline::new(), IslandManager::new());
+//! let (mut broad_phase, mut narrow_phase) = (BroadPhaseBvh::new(), NarrowPhase::new());
+//! let (mut impulse_joints, mut multibody_joints) = (ImpulseJointSet::new(), MultibodyJointSet::new());
+//! let (mut soft_bodies, mut ccd) = (SoftBodySet::new(), CCDSolver::new());
+//! for _ in 0..100 {
+//!     // was: pipeline.step(gravity, &params, ..., &(), &());
+//!     dem.step(&mut pipeline, gravity, &params, &mut islands, &mut broad_phase,
+//!              &mut narrow_phase, &mut bodies, &mut colliders, &mut impulse_joints,
+//!              &mut multibody_joints, &mut soft_bodies, &mut ccd, &(), &())?;
+//!     for c in dem.contacts() {
+//!         let _force_on_body1 = c.normal_force + c.tangential_force; // force chains
+//!     }
+//! }
+//! assert!(bodies[grain.body].translation().y < 0.9);
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! # Settings and why
+//! | setting | value | why |
+//! |---|---|---|
+//! | `IntegrationParameters::num_solver_iterations` | 1 | one substep = semi-implicit Euler, v ← v + dt·F/m then x ← x + dt·v: the LAMMPS position sequence (4 substeps differ by O(dt²), 5.9e-3 measured) |
+//! | `IntegrationParameters::max_ccd_substeps` | 0 | CCD off world-wide (Rapier otherwise sweeps fast bodies against fixed colliders and clamps their motion) |
+//! | `IntegrationParameters::normalized_max_linear_velocity` | `Real::MAX` | no speed cap (default 400·length_unit) |
+//! | body `allow_fast_rotation` | true | no per-step rotation cap (π/4 per step by default) |
+//! | body `can_sleep` | false (thresholds −1) | a sleeping grain would get no force |
+//! | body CCD, soft CCD | off, 0 | as above |
+//! | body linear/angular damping | 0 | the law's damping is the only dissipation |
+//! | collider density | 0 | Rapier's mass of a round shape ignores the border radius |
+//! | body additional mass properties | `MassProperties::new(0, m, izz)` | explicit mass and inertia, centre of mass at the body-frame origin |
+//! | collider contact skin | 0 | DEM pairs never reach the solver; a skin would leave a gap in contacts with ordinary colliders |
+//! | user force / torque | reset, then the DEM force each step | `add_force` persists until `reset_forces` |
+//! | first step of a grain | ½F(0), ½ of Rapier's gravity cancelled | velocity-Verlet half-kick start: u(1) = v(½) |
+//! | reported velocity | u(n) + ½dt·F(n)/m, ω likewise | LAMMPS's synchronised full-step velocity |
+//! | rotation | [`DemRotation::Richardson`] (default): set after each step by the LAMMPS Richardson rule | matches LAMMPS to round-off; [`DemRotation::Rapier`] keeps Rapier's atan(ω·dt) rule (= kernel `RotationRule::Linearized`) |
+//! | gravity | Rapier gravity | Rapier adds m·g·gravity_scale to the force, as the kernel adds m·g |
+//! | candidate pairs | kernel Verlet list, skin = 0.2 × mean bounding radius | never misses a pair; Rapier's pairs are one step old |
+
+mod common;
+pub use common::{CandidateReport, DemError, DemRotation, DemSettings};
+pub(crate) use common::{half_rotor, rot_of_rotor, richardson_step, unwrap_angle};
+
+/// The plugin on `rapier2d-f64`.
+#[cfg(feature = "f64")]
+#[allow(clippy::unnecessary_cast)]
+pub mod f64 {
+    use rapier2d_f64 as rapier;
+    include!("stage.rs");
+}
+
+/// The plugin on `rapier2d` (f32).
+#[cfg(feature = "f32")]
+#[allow(clippy::unnecessary_cast)]
+pub mod f32 {
+    use rapier2d as rapier;
+    include!("stage.rs");
+}
