@@ -89,6 +89,29 @@ pub enum EdgeFeature {
     End,
 }
 
+/// An edge's vector, length and direction, computed once per force evaluation
+/// (w = P2 − P1, |w| = √(w·w), ŵ = w/|w|, in the operation order of the 2025 binary).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EdgeGeom {
+    /// w = P2 − P1.
+    pub w: Vector2<f64>,
+    /// |w|.
+    pub len: f64,
+    /// ŵ = w / |w| (zero for a zero-length edge).
+    pub dir: Vector2<f64>,
+}
+
+impl EdgeGeom {
+    /// Geometry of the edge from `p1` to `p2`.
+    #[inline]
+    pub fn new(p1: Vector2<f64>, p2: Vector2<f64>) -> Self {
+        let w = p2 - p1;
+        let len = w.norm();
+        let dir = if len > 0.0 { w / len } else { Vector2::zeros() };
+        Self { w, len, dir }
+    }
+}
+
 /// Vertex–edge classification as the 2025 binary does it.
 ///
 /// Distance to the edge's *infinite line* first (out of reach beyond `contact_dist + cutoff`),
@@ -97,40 +120,53 @@ pub enum EdgeFeature {
 /// shorter than that in both coordinates LAMMPS reads an uninitialised value; we use the
 /// exact projection parameter instead (documented behaviour). t in [0, 1] is the interior;
 /// beyond the ends, the end vertex if it is within `contact_dist + cutoff`.
+///
+/// A conservative pre-test (squared distances, with slack far above rounding) rejects
+/// vertices that are certainly out of reach before the exact arithmetic runs; it never
+/// changes a result.
 #[inline]
 pub fn vertex_edge(
     p: Vector2<f64>,
     p1: Vector2<f64>,
     p2: Vector2<f64>,
+    edge: &EdgeGeom,
     contact_dist: f64,
     cutoff: f64,
     eps_rmin: f64,
 ) -> EdgeFeature {
-    let u = p - p1;
-    let w = p2 - p1;
-    let len = w.norm();
-    if len <= 0.0 {
+    if edge.len <= 0.0 {
         return EdgeFeature::None;
     }
-    let m = u.dot(&w) / len;
-    let w_hat = w / len;
-    let foot = p1 + w_hat * m;
-    let dist = (foot - p).norm();
     let reach = contact_dist + cutoff;
+    let u = p - p1;
+    // Pre-test 1: farther than reach + |w| from P1 means out of reach of every feature.
+    let far = reach + edge.len;
+    if u.norm_squared() > far * far * (1.0 + 1e-9) {
+        return EdgeFeature::None;
+    }
+    // Pre-test 2: the line distance |u × ŵ| well beyond reach (slack covers its rounding).
+    let line = (u.x * edge.dir.y - u.y * edge.dir.x).abs();
+    if line > reach + 1e-9 * (u.x.abs() + u.y.abs() + reach) {
+        return EdgeFeature::None;
+    }
+    let m = u.dot(&edge.w) / edge.len;
+    let foot = p1 + edge.dir * m;
+    let dist = (foot - p).norm();
     if dist > reach {
         return EdgeFeature::None;
     }
+    let w = edge.w;
     let t = if w.x.abs() > eps_rmin {
         (foot.x - p1.x) / w.x
     } else if w.y.abs() > eps_rmin {
         (foot.y - p1.y) / w.y
     } else {
-        m / len
+        m / edge.len
     };
     if (0.0..=1.0).contains(&t) {
         EdgeFeature::Interior { foot, dist }
     } else if t < 0.0 {
-        if (p - p1).norm() <= reach {
+        if u.norm() <= reach {
             EdgeFeature::Start
         } else {
             EdgeFeature::None

@@ -4,7 +4,7 @@ use nalgebra::Vector2;
 
 use super::body::{rotate_vertex, Body, Pose, Twist};
 use super::contact::ContactRecord;
-use super::contact::ContactKind;
+use super::contact::{ContactKind, EdgeGeom};
 use super::fraige::{self, AppliedContact, FraigeScratch, HistoryParams, HistoryStore, PairWork};
 use super::lammps2025::{self, PairBody, PairScratch};
 use super::neighbor::VerletList;
@@ -58,6 +58,7 @@ pub struct ForceField {
     reference: Vec<Vector2<f64>>,
     // per-evaluation scratch
     world: Vec<Vector2<f64>>,
+    edges: Vec<EdgeGeom>,
     centers: Vec<Vector2<f64>>,
     neighbors: VerletList,
     scratch: PairScratch,
@@ -95,6 +96,7 @@ impl ForceField {
             vertex_start: Vec::with_capacity(bodies.len() + 1),
             reference: Vec::new(),
             world: Vec::new(),
+            edges: Vec::new(),
             centers: Vec::with_capacity(bodies.len()),
             neighbors: VerletList::new(skin),
             scratch: PairScratch::default(),
@@ -120,6 +122,7 @@ impl ForceField {
             ff.vertex_start.push(ff.reference.len() as u32);
         }
         ff.world.resize(ff.reference.len(), Vector2::zeros());
+        ff.edges.resize(ff.reference.len(), EdgeGeom::default());
         ff
     }
 
@@ -165,9 +168,15 @@ impl ForceField {
             self.centers.push(pose.center);
             let (c, s) = (pose.rot.x, pose.rot.y);
             let range = self.vertex_start[k] as usize..self.vertex_start[k + 1] as usize;
-            for (w, r) in self.world[range.clone()].iter_mut().zip(&self.reference[range]) {
+            for (w, r) in self.world[range.clone()].iter_mut().zip(&self.reference[range.clone()]) {
                 let d = Vector2::new(c * r.x - s * r.y, s * r.x + c * r.y);
                 *w = pose.center + d;
+            }
+            // Edge k of the body joins its vertices k and k + 1 (mod n): 0, 1 or n edges.
+            let verts = &self.world[range.clone()];
+            let nv = verts.len();
+            for e in 0..super::shape::edge_count(nv) {
+                self.edges[range.start + e] = EdgeGeom::new(verts[e], verts[(e + 1) % nv]);
             }
         }
         self.neighbors
@@ -186,8 +195,8 @@ impl ForceField {
         self.springs.begin();
         for &(i, j) in self.neighbors.pairs() {
             let (i, j) = (i as usize, j as usize);
-            let bi = pair_body(i, &self.centers, &self.world, &self.vertex_start, &self.rounded, &self.enclosing, twists);
-            let bj = pair_body(j, &self.centers, &self.world, &self.vertex_start, &self.rounded, &self.enclosing, twists);
+            let bi = pair_body(i, &self.centers, &self.world, &self.edges, &self.vertex_start, &self.rounded, &self.enclosing, twists);
+            let bj = pair_body(j, &self.centers, &self.world, &self.edges, &self.vertex_start, &self.rounded, &self.enclosing, twists);
             let (ti, tj) = (self.body_type[i], self.body_type[j]);
             let coeff = self.coeffs.get(ti, tj);
             let r = match self.model {
@@ -252,6 +261,7 @@ fn pair_body<'a>(
     k: usize,
     centers: &[Vector2<f64>],
     world: &'a [Vector2<f64>],
+    edges: &'a [EdgeGeom],
     vertex_start: &[u32],
     rounded: &[f64],
     enclosing: &[f64],
@@ -261,6 +271,7 @@ fn pair_body<'a>(
         index: k,
         center: centers[k],
         verts: &world[vertex_start[k] as usize..vertex_start[k + 1] as usize],
+        edges: &edges[vertex_start[k] as usize..vertex_start[k] as usize + super::shape::edge_count((vertex_start[k + 1] - vertex_start[k]) as usize)],
         rr: rounded[k],
         er: enclosing[k],
         velocity: twists[k].velocity,

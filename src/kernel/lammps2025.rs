@@ -133,13 +133,15 @@ fn vertices_against_edges(
     // §2.5c: the vertex–vertex force is applied only from the lower tag, or from a disk.
     let vv_applies = a.index < b.index || a.is_disk();
     for (ia, &p_a) in a.verts.iter().enumerate() {
-        // (a) enclosing-circle pre-test.
-        if (p_a - b.center).norm() > pretest {
+        // (a) enclosing-circle pre-test (squared first; the exact test only near the edge).
+        let d2 = (p_a - b.center).norm_squared();
+        let p2 = pretest * pretest;
+        if d2 > p2 * (1.0 + 1e-9) || (d2 >= p2 * (1.0 - 1e-9) && d2.sqrt() > pretest) {
             continue;
         }
         for e in 0..nedges {
             let (p1, p2) = b.edge(e);
-            match contact::vertex_edge(p_a, p1, p2, cd, style.cutoff, eps_rmin) {
+            match contact::vertex_edge(p_a, p1, p2, &b.edges[e], cd, style.cutoff, eps_rmin) {
                 EdgeFeature::None => {}
                 EdgeFeature::Start => {
                     vertex_vertex(a, b, a_is_i, p_a, p1, cd, vv_applies, style, coeff, out, records)

@@ -2,6 +2,7 @@
 
 use nalgebra::Vector2;
 
+use super::contact::EdgeGeom;
 use super::law;
 
 /// One body of a pair, as the pair routine sees it.
@@ -13,6 +14,8 @@ pub struct PairBody<'a> {
     pub center: Vector2<f64>,
     /// Space-frame vertex positions.
     pub verts: &'a [Vector2<f64>],
+    /// Edge geometry, one per edge (edge e joins vertices e and e + 1 mod n).
+    pub edges: &'a [EdgeGeom],
     /// Rounded radius.
     pub rr: f64,
     /// Enclosing radius (LAMMPS `er`).
