@@ -10,6 +10,7 @@ pub mod kernel;
 pub mod record;
 pub mod cli;
 pub mod scene;
+pub mod validation;
 pub mod rapier;
 
 // The README's code blocks are compiled and run as doc tests.
