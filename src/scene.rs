@@ -262,7 +262,7 @@ impl Scene {
         let model = match raw.model.as_deref() {
             None => Model::default(),
             Some(name) => Model::from_name(name).ok_or_else(|| {
-                cx.invalid("model", format!("unknown model {name:?} (known: \"lammps-2025\")"))
+                cx.invalid("model", format!("unknown model {name:?} (known: \"fraige\", \"lammps-2025\")"))
             })?,
         };
         let p = &raw.params;

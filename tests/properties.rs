@@ -175,7 +175,7 @@ fn coincident_bodies_give_finite_forces() {
 #[test]
 fn json_forces_match_the_field() {
     // The CLI path (scene JSON → forces_of) and the library path agree bitwise.
-    let text = r#"{"params":{"c_n":1,"c_t":0.5,"mu":0.2,"delta_ua":1,"cutoff":0.1,"k_n":100,"k_na":2},
+    let text = r#"{"model":"lammps-2025","params":{"c_n":1,"c_t":0.5,"mu":0.2,"delta_ua":1,"cutoff":0.1,"k_n":100,"k_na":2},
       "bodies":[{"center":[0,0],"vertices":[[-1,-1],[1,-1],[1,1],[-1,1]],"rounded_radius":0.1,"mass":1},
                 {"center":[2.15,0.3],"theta":0.3,"vertices":[[-1,-1],[1,-1],[1,1],[-1,1]],"rounded_radius":0.1,"mass":1}]}"#;
     let scene = rapier_dem::scene::Scene::from_json(text, "inline").unwrap();

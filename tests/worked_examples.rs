@@ -7,7 +7,7 @@ use rapier_dem::scene::Scene;
 const SQUARE: &str = "[[-1,-1],[1,-1],[1,1],[-1,1]]";
 
 fn scene(params: &str, bodies: &[String]) -> Scene {
-    let text = format!("{{\"params\": {params}, \"bodies\": [{}]}}", bodies.join(","));
+    let text = format!("{{\"model\": \"lammps-2025\", \"params\": {params}, \"bodies\": [{}]}}", bodies.join(","));
     Scene::from_json(&text, "inline").unwrap()
 }
 

@@ -6,10 +6,11 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 pub enum Model {
     /// Exactly what LAMMPS 22 Jul 2025 `pair_style body/rounded/polygon` computes, quirks included.
-    #[default]
     #[serde(rename = "lammps-2025")]
     Lammps2025,
-    /// The corrected Fraige law: momentum-conserving, Coulomb friction, continuous energy.
+    /// The corrected Fraige law (the default): momentum-conserving, Coulomb friction,
+    /// continuous energy, optional friction history.
+    #[default]
     #[serde(rename = "fraige")]
     Fraige,
 }
