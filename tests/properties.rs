@@ -184,3 +184,40 @@ fn json_forces_match_the_field() {
     assert_eq!(out.pe, e);
     assert_eq!(out.bodies[1].tz, f[1][2]);
 }
+
+#[test]
+#[cfg(feature = "parallel")]
+fn results_are_bitwise_identical_for_any_thread_count() {
+    // Enough bodies for several work chunks; both laws, friction history on the corrected one.
+    let (b, s, style, c) = random_scene(31, 1600);
+    for model in [Model::Lammps2025, Model::Fraige] {
+        let run = |threads: usize| {
+            let thetas: Vec<f64> = s.iter().map(|x| x.theta).collect();
+            let mut ff = ForceField::new(model, style, c.clone(), &b, &thetas, 0.2);
+            ff.set_threads(threads);
+            ff.record_contacts = true;
+            if model == Model::Fraige {
+                ff.history = Some(rapier_dem::kernel::FrictionHistory::default());
+            }
+            let mut sim = Simulation::new(b.clone(), &s, ff, 1e-3, Vector2::new(0.0, -1.0), RotationRule::Richardson);
+            for _ in 0..20 {
+                sim.step();
+            }
+            let contacts = sim.pair_forces().contacts.len();
+            let springs = sim.field.springs().len();
+            (sim.states(), sim.pair_energy().to_bits(), contacts, springs)
+        };
+        let (a, e1, c1, h1) = run(1);
+        let (bb, e2, c2, h2) = run(2);
+        assert!(c1 > 1000, "{model:?}: {c1} contacts");
+        if model == Model::Fraige {
+            assert!(h1 > 100, "springs {h1}");
+        }
+        assert_eq!((e1, c1, h1), (e2, c2, h2), "{model:?}");
+        for (x, y) in a.iter().zip(&bb) {
+            assert_eq!(x.center.x.to_bits(), y.center.x.to_bits());
+            assert_eq!(x.center.y.to_bits(), y.center.y.to_bits());
+            assert_eq!(x.omega.to_bits(), y.omega.to_bits());
+        }
+    }
+}

@@ -61,11 +61,54 @@ pub struct ForceField {
     edges: Vec<EdgeGeom>,
     centers: Vec<Vector2<f64>>,
     neighbors: VerletList,
-    scratch: PairScratch,
     springs: HistoryStore,
-    fraige_scratch: FraigeScratch,
-    applied: Vec<AppliedContact>,
+    results: Vec<PairOut>,
+    chunks: Vec<Chunk>,
+    threads: usize,
+    #[cfg(feature = "parallel")]
+    pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     forces: Forces,
+}
+
+/// Pairs per work unit of the pair loop: large enough to amortise scheduling, small enough
+/// to balance two threads on a few thousand bodies.
+const CHUNK: usize = 512;
+
+/// What one pair evaluation contributes, kept per pair so that the reduction into bodies
+/// runs in pair order whatever the thread count (bitwise-identical results).
+#[derive(Debug, Clone, Copy, Default)]
+struct PairOut {
+    r: super::lammps2025::PairResult,
+    work: PairWork,
+}
+
+/// Scratch and outputs of one chunk of pairs, reused across evaluations.
+#[derive(Debug, Clone, Default)]
+struct Chunk {
+    lammps: PairScratch,
+    fraige: FraigeScratch,
+    applied: Vec<AppliedContact>,
+    contacts: Vec<ContactRecord>,
+    springs: Vec<fraige::Spring>,
+}
+
+/// Read-only view of everything a pair evaluation needs.
+struct PairContext<'a> {
+    model: Model,
+    style: &'a PairStyle,
+    coeffs: &'a CoeffTable,
+    history: Option<&'a FrictionHistory>,
+    history_dt: f64,
+    springs: &'a HistoryStore,
+    record: bool,
+    centers: &'a [Vector2<f64>],
+    world: &'a [Vector2<f64>],
+    edges: &'a [EdgeGeom],
+    vertex_start: &'a [u32],
+    rounded: &'a [f64],
+    enclosing: &'a [f64],
+    body_type: &'a [u32],
+    twists: &'a [Twist],
 }
 
 impl ForceField {
@@ -87,8 +130,6 @@ impl ForceField {
             history: None,
             history_dt: 0.0,
             springs: HistoryStore::default(),
-            fraige_scratch: FraigeScratch::default(),
-            applied: Vec::new(),
             rounded: Vec::with_capacity(bodies.len()),
             enclosing: Vec::with_capacity(bodies.len()),
             reach: Vec::with_capacity(bodies.len()),
@@ -99,7 +140,11 @@ impl ForceField {
             edges: Vec::new(),
             centers: Vec::with_capacity(bodies.len()),
             neighbors: VerletList::new(skin),
-            scratch: PairScratch::default(),
+            results: Vec::new(),
+            chunks: Vec::new(),
+            threads: 1,
+            #[cfg(feature = "parallel")]
+            pool: None,
             forces: Forces::default(),
         };
         ff.vertex_start.push(0);
@@ -124,6 +169,29 @@ impl ForceField {
         ff.world.resize(ff.reference.len(), Vector2::zeros());
         ff.edges.resize(ff.reference.len(), EdgeGeom::default());
         ff
+    }
+
+    /// Evaluates pairs on `threads` threads (1 = on the calling thread). Results are bitwise
+    /// identical for every thread count. Without the `parallel` feature this is a no-op.
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.max(1);
+        #[cfg(feature = "parallel")]
+        {
+            self.pool = if self.threads > 1 {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(self.threads)
+                    .build()
+                    .ok()
+                    .map(std::sync::Arc::new)
+            } else {
+                None
+            };
+        }
+    }
+
+    /// Number of threads of the pair loop.
+    pub fn threads(&self) -> usize {
+        self.threads
     }
 
     /// Number of bodies.
@@ -192,71 +260,134 @@ impl ForceField {
         }
         f.energy = 0.0;
         f.contacts.clear();
-        self.springs.begin();
-        for &(i, j) in self.neighbors.pairs() {
+        let pairs = self.neighbors.pairs();
+        self.results.clear();
+        self.results.resize(pairs.len(), PairOut::default());
+        let nchunks = pairs.len().div_ceil(CHUNK);
+        if self.chunks.len() < nchunks {
+            self.chunks.resize_with(nchunks, Chunk::default);
+        }
+        let ctx = PairContext {
+            model: self.model,
+            style: &self.style,
+            coeffs: &self.coeffs,
+            history: self.history.as_ref(),
+            history_dt: self.history_dt,
+            springs: &self.springs,
+            record: self.record_contacts,
+            centers: &self.centers,
+            world: &self.world,
+            edges: &self.edges,
+            vertex_start: &self.vertex_start,
+            rounded: &self.rounded,
+            enclosing: &self.enclosing,
+            body_type: &self.body_type,
+            twists,
+        };
+        let (results, chunks) = (&mut self.results, &mut self.chunks[..nchunks]);
+        let mut sequential = true;
+        #[cfg(feature = "parallel")]
+        if let Some(pool) = self.pool.as_ref().filter(|_| self.threads > 1 && nchunks > 1) {
+            use rayon::prelude::*;
+            sequential = false;
+            pool.install(|| {
+                results
+                    .par_chunks_mut(CHUNK)
+                    .zip(pairs.par_chunks(CHUNK))
+                    .zip(chunks.par_iter_mut())
+                    .for_each(|((out, pairs), chunk)| evaluate_chunk(&ctx, pairs, out, chunk))
+            });
+        }
+        if sequential {
+            for ((out, pairs), chunk) in results.chunks_mut(CHUNK).zip(pairs.chunks(CHUNK)).zip(chunks.iter_mut()) {
+                evaluate_chunk(&ctx, pairs, out, chunk);
+            }
+        }
+        // Reduction in pair order: identical sums for any thread count.
+        for (&(i, j), o) in pairs.iter().zip(&self.results) {
             let (i, j) = (i as usize, j as usize);
-            let bi = pair_body(i, &self.centers, &self.world, &self.edges, &self.vertex_start, &self.rounded, &self.enclosing, twists);
-            let bj = pair_body(j, &self.centers, &self.world, &self.edges, &self.vertex_start, &self.rounded, &self.enclosing, twists);
-            let (ti, tj) = (self.body_type[i], self.body_type[j]);
-            let coeff = self.coeffs.get(ti, tj);
-            let r = match self.model {
-                Model::Lammps2025 => {
-                    let records = if self.record_contacts { Some(&mut f.contacts) } else { None };
-                    lammps2025::evaluate_pair(&bi, &bj, &self.style, &coeff, &mut self.scratch, records)
-                }
-                Model::Fraige => {
-                    let history = self.history.as_ref().map(|h| {
-                        let hp = HistoryParams { k_t: h.k_t_for(ti, tj, coeff.k_n), dt: self.history_dt };
-                        (&mut self.springs, hp)
-                    });
-                    let mut work = PairWork::default();
-                    self.applied.clear();
-                    let applied = if self.record_contacts { Some(&mut self.applied) } else { None };
-                    let r = fraige::evaluate_pair(&bi, &bj, &self.style, &coeff, &mut self.fraige_scratch, history, &mut work, applied);
-                    f.ja_force[i] += work.ja_force_i;
-                    f.ja_force[j] -= work.ja_force_i;
-                    f.ja_torque[i] += work.ja_torque_i;
-                    f.ja_torque[j] += work.ja_torque_j;
-                    f.diss_force[i] += work.diss_force_i;
-                    f.diss_force[j] -= work.diss_force_i;
-                    f.diss_torque[i] += work.diss_torque_i;
-                    f.diss_torque[j] += work.diss_torque_j;
-                    let both_disks = bi.is_disk() && bj.is_disk();
-                    for a in &self.applied {
-                        let c = &a.candidate;
-                        let (owner, other) = if c.vertex_on_i { (i, j) } else { (j, i) };
-                        f.contacts.push(ContactRecord {
-                            kind: if both_disks {
-                                ContactKind::DiskDisk
-                            } else if c.vertex_vertex {
-                                ContactKind::VertexVertex
-                            } else {
-                                ContactKind::VertexEdge
-                            },
-                            body_a: owner,
-                            body_b: other,
-                            point_a: c.point,
-                            point_b: c.point,
-                            separation: c.separation,
-                            normal_law: a.normal_law,
-                            force_normal: a.force_normal,
-                            force_tangential: a.force_tangential,
-                            applied: true,
-                        });
-                    }
-                    r
-                }
-            };
+            let (r, w) = (&o.r, &o.work);
             f.force[i] += r.force_i;
             f.torque[i] += r.torque_i;
             f.force[j] += r.force_j;
             f.torque[j] += r.torque_j;
             f.energy += r.energy;
+            if self.model == Model::Fraige {
+                f.ja_force[i] += w.ja_force_i;
+                f.ja_force[j] -= w.ja_force_i;
+                f.ja_torque[i] += w.ja_torque_i;
+                f.ja_torque[j] += w.ja_torque_j;
+                f.diss_force[i] += w.diss_force_i;
+                f.diss_force[j] -= w.diss_force_i;
+                f.diss_torque[i] += w.diss_torque_i;
+                f.diss_torque[j] += w.diss_torque_j;
+            }
+        }
+        let used = &self.chunks[..nchunks];
+        if self.record_contacts {
+            for c in used {
+                f.contacts.extend_from_slice(&c.contacts);
+            }
+        }
+        if self.history.is_some() {
+            self.springs.replace_from(used.iter().map(|c| &c.springs[..]));
         }
         &self.forces
     }
 }
 
+/// Evaluates one chunk of pairs into `out` (one entry per pair) and the chunk's lists.
+fn evaluate_chunk(ctx: &PairContext, pairs: &[(u32, u32)], out: &mut [PairOut], chunk: &mut Chunk) {
+    chunk.contacts.clear();
+    chunk.springs.clear();
+    for (&(i, j), o) in pairs.iter().zip(out.iter_mut()) {
+        let (i, j) = (i as usize, j as usize);
+        let bi = pair_body(i, ctx.centers, ctx.world, ctx.edges, ctx.vertex_start, ctx.rounded, ctx.enclosing, ctx.twists);
+        let bj = pair_body(j, ctx.centers, ctx.world, ctx.edges, ctx.vertex_start, ctx.rounded, ctx.enclosing, ctx.twists);
+        let (ti, tj) = (ctx.body_type[i], ctx.body_type[j]);
+        let coeff = ctx.coeffs.get(ti, tj);
+        match ctx.model {
+            Model::Lammps2025 => {
+                let records = if ctx.record { Some(&mut chunk.contacts) } else { None };
+                o.r = lammps2025::evaluate_pair(&bi, &bj, ctx.style, &coeff, &mut chunk.lammps, records);
+            }
+            Model::Fraige => {
+                let history = ctx.history.map(|h| {
+                    let hp = HistoryParams { k_t: h.k_t_for(ti, tj, coeff.k_n), dt: ctx.history_dt };
+                    (ctx.springs, &mut chunk.springs, hp)
+                });
+                chunk.applied.clear();
+                let applied = if ctx.record { Some(&mut chunk.applied) } else { None };
+                o.r = fraige::evaluate_pair(&bi, &bj, ctx.style, &coeff, &mut chunk.fraige, history, &mut o.work, applied);
+                let both_disks = bi.is_disk() && bj.is_disk();
+                for a in &chunk.applied {
+                    let c = &a.candidate;
+                    let (owner, other) = if c.vertex_on_i { (i, j) } else { (j, i) };
+                    chunk.contacts.push(ContactRecord {
+                        kind: if both_disks {
+                            ContactKind::DiskDisk
+                        } else if c.vertex_vertex {
+                            ContactKind::VertexVertex
+                        } else {
+                            ContactKind::VertexEdge
+                        },
+                        body_a: owner,
+                        body_b: other,
+                        point_a: c.point,
+                        point_b: c.point,
+                        separation: c.separation,
+                        normal_law: a.normal_law,
+                        force_normal: a.force_normal,
+                        force_tangential: a.force_tangential,
+                        applied: true,
+                    });
+                }
+            }
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
 fn pair_body<'a>(
     k: usize,
     centers: &[Vector2<f64>],

@@ -215,50 +215,45 @@ pub struct Spring {
     pub xi: Vector2<f64>,
 }
 
-/// Friction-history state of the whole force field: last step's springs, sorted by id.
+/// Friction-history state of the whole force field: the springs of the last evaluation,
+/// sorted by id (pair, then contact key), so lookups are binary searches and the next
+/// evaluation's springs come out sorted when written in pair order.
 #[derive(Debug, Clone, Default)]
 pub struct HistoryStore {
-    prev: Vec<Spring>,
-    next: Vec<Spring>,
-    cursor: usize,
+    springs: Vec<Spring>,
 }
 
 impl HistoryStore {
-    /// Starts an evaluation: the springs written during the last one become the lookup set.
-    pub fn begin(&mut self) {
-        std::mem::swap(&mut self.prev, &mut self.next);
-        self.next.clear();
-        self.cursor = 0;
-    }
-
     /// Number of live springs.
     pub fn len(&self) -> usize {
-        self.next.len()
+        self.springs.len()
     }
 
     /// True if no spring is stored.
     pub fn is_empty(&self) -> bool {
-        self.next.is_empty()
+        self.springs.is_empty()
     }
 
     /// Springs of the last evaluation, sorted by id.
     pub fn springs(&self) -> &[Spring] {
-        &self.next
+        &self.springs
     }
 
-    /// Looks up a spring; ids must be asked in increasing order within an evaluation.
-    fn take(&mut self, id: (u32, u32, u32)) -> Option<Vector2<f64>> {
-        while self.cursor < self.prev.len() && self.prev[self.cursor].id < id {
-            self.cursor += 1;
-        }
-        match self.prev.get(self.cursor) {
-            Some(s) if s.id == id => Some(s.xi),
-            _ => None,
-        }
+    /// The spring of contact `id` from the last evaluation.
+    pub fn lookup(&self, id: (u32, u32, u32)) -> Option<Vector2<f64>> {
+        self.springs
+            .binary_search_by(|s| s.id.cmp(&id))
+            .ok()
+            .map(|k| self.springs[k].xi)
     }
 
-    fn put(&mut self, id: (u32, u32, u32), xi: Vector2<f64>) {
-        self.next.push(Spring { id, xi });
+    /// Replaces the store by springs written in pair order (already sorted).
+    pub(crate) fn replace_from<'a>(&mut self, parts: impl Iterator<Item = &'a [Spring]>) {
+        self.springs.clear();
+        for p in parts {
+            self.springs.extend_from_slice(p);
+        }
+        debug_assert!(self.springs.windows(2).all(|w| w[0].id < w[1].id));
     }
 }
 
@@ -316,7 +311,7 @@ pub fn evaluate_pair(
     style: &PairStyle,
     coeff: &PairCoeff,
     scratch: &mut FraigeScratch,
-    history: Option<(&mut HistoryStore, HistoryParams)>,
+    history: Option<(&HistoryStore, &mut Vec<Spring>, HistoryParams)>,
     work: &mut PairWork,
     mut applied: Option<&mut Vec<AppliedContact>>,
 ) -> PairResult {
@@ -393,8 +388,8 @@ pub fn evaluate_pair(
                 tangential[slot] = v_t * (-mag / speed);
             }
         }
-        Some((store, hp)) => {
-            // Springs in increasing key order (the store is a sorted merge).
+        Some((store, written, hp)) => {
+            // Springs written in increasing key order, so the store stays sorted.
             let mut order = [0usize, 1usize];
             if count == 2 && cs[chosen[1]].key() < cs[chosen[0]].key() {
                 order = [1, 0];
@@ -407,7 +402,7 @@ pub fn evaluate_pair(
                 let id = (bi.index as u32, bj.index as u32, c.key());
                 let v_rel = relative_velocity(bi, bj, &c);
                 let v_t = v_rel - c.normal * v_rel.dot(&c.normal);
-                let mut xi = store.take(id).unwrap_or_else(Vector2::zeros);
+                let mut xi = store.lookup(id).unwrap_or_else(Vector2::zeros);
                 // Keep the spring in the current tangent plane, then stretch it.
                 xi -= c.normal * xi.dot(&c.normal);
                 xi += v_t * hp.dt;
@@ -428,7 +423,10 @@ pub fn evaluate_pair(
             }
             for &slot in &order[..count] {
                 let c = cs[chosen[slot]];
-                store.put((bi.index as u32, bj.index as u32, c.key()), xis[slot]);
+                written.push(Spring {
+                    id: (bi.index as u32, bj.index as u32, c.key()),
+                    xi: xis[slot],
+                });
             }
         }
     }
