@@ -1,0 +1,108 @@
+#!/usr/bin/env python3
+"""Runs LAMMPS 22 Jul 2025 and rapier-dem on the same scene, in the same run, and prints the
+body-steps per second of each and their ratio.
+
+    python3 tools/bench_vs_lammps.py SCENE.json [--steps S] [--bin target/release/rapier-dem]
+                                     [--engine kernel|rapier] [--threads N] [--keep DIR]
+
+LAMMPS side: the scene exported as a data file + input (`export_lammps`, also usable on its
+own to run a scene on a cluster with MPI LAMMPS), `fix nve/body` + `fix enforce2d`, one MPI
+rank, `neighbor SKIN bin` with SKIN = max(rr_i + rr_j) + cutoff + 0.1 (LAMMPS's neighbour
+cutoff leaves out the rounded radii and the cutoff, so a smaller skin silently drops pairs),
+`boundary f f p`. The time is LAMMPS's own "Loop time". rapier-dem side:
+`rapier-dem bench SCENE --engine E --steps S [--threads N]`, which prints body-steps/s.
+"""
+
+import argparse
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import lammps_oracle as lo  # noqa: E402
+
+
+def export_lammps(scene, out_dir, steps):
+    """Writes data.scene and in.scene (run `steps` steps) into out_dir; returns the input path."""
+    scene = dict(scene)
+    scene["steps"] = steps
+    scene.setdefault("dt", 0.001)
+    scene.setdefault("snapshot_every", steps)
+    bodies = scene["bodies"]
+    max_rr = max(float(b["rounded_radius"]) for b in bodies)
+    skin = 2.0 * max_rr + float(scene["params"]["cutoff"]) + 0.1
+    case = lo._build_case(scene, "run", skin=skin, box_pad=5.0 + 0.5 * steps * float(scene["dt"]))
+    os.makedirs(out_dir, exist_ok=True)
+    data = os.path.join(out_dir, "data.scene")
+    with open(data, "w") as f:
+        f.write(case["data"])
+    cmds = []
+    for c in case["cmds"]:
+        if c.startswith("read_data"):
+            c = "read_data " + data
+        elif c.startswith("neighbor"):
+            c = "neighbor %r bin" % skin
+        elif c.startswith("atom_modify"):
+            c = "atom_modify map array"
+        elif c.startswith("compute q") or c.startswith("thermo"):
+            continue
+        cmds.append(c)
+    cmds += ["thermo_style custom step ke pe", "thermo_modify norm no", "thermo %d" % steps,
+             "run %d" % steps]
+    path = os.path.join(out_dir, "in.scene")
+    with open(path, "w") as f:
+        f.write("\n".join(cmds) + "\n")
+    return path
+
+
+def run_lammps(inp):
+    lmp = os.path.join(lo.venv_dir(), "bin", "lmp")
+    out = subprocess.run([lmp, "-in", inp, "-log", "none", "-nocite"], env=lo.venv_env(),
+                         capture_output=True, text=True, check=True).stdout
+    m = re.search(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms", out)
+    if not m:
+        raise RuntimeError("no loop time in LAMMPS output:\n" + out[-2000:])
+    t, _, steps, atoms = float(m.group(1)), int(m.group(2)), int(m.group(3)), int(m.group(4))
+    return atoms * steps / t, t
+
+
+def run_ours(binary, path, engine, steps, threads):
+    cmd = [binary, "bench", path, "--engine", engine, "--steps", str(steps)]
+    if threads:
+        cmd += ["--threads", str(threads)]
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+    m = re.search(r"body-steps/s[^0-9]*([0-9.eE+-]+)", out)
+    if not m:
+        raise RuntimeError("no body-steps/s in rapier-dem output:\n" + out)
+    return float(m.group(1)), out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("scene")
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--bin", default=os.path.join(os.path.dirname(HERE), "target", "release", "rapier-dem"))
+    ap.add_argument("--engine", default="kernel")
+    ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--keep", help="directory to keep the LAMMPS data file and input in")
+    a = ap.parse_args()
+    scene = json.load(open(a.scene))
+    d = a.keep or tempfile.mkdtemp(prefix="bench-lammps-")
+    inp = export_lammps(scene, d, a.steps)
+    lammps_rate, lt = run_lammps(inp)
+    ours_rate, _ = run_ours(a.bin, a.scene, a.engine, a.steps, a.threads)
+    n = len(scene["bodies"])
+    print("scene %s: %d bodies, %d steps" % (os.path.basename(a.scene), n, a.steps))
+    print("LAMMPS 2025 (1 proc):  %.3e body-steps/s (loop %.2f s)" % (lammps_rate, lt))
+    print("rapier-dem %-10s  %.3e body-steps/s%s" % (a.engine, ours_rate,
+                                                     " (%d threads)" % a.threads if a.threads else ""))
+    print("ratio rapier-dem / LAMMPS: %.2f" % (ours_rate / lammps_rate))
+
+
+if __name__ == "__main__":
+    main()
