@@ -12,7 +12,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .map(|&c| validation::disk_impact(c))
         .collect();
-    let squares: Vec<_> = [2.0, 10.0, 30.0].iter().map(|&c| validation::square_impact(c)).collect();
+    let squares: Vec<_> = [2.0, 10.0, 30.0]
+        .iter()
+        .map(|&c| validation::square_impact(c))
+        .collect();
     let rest = validation::cohesive_rest();
     let mu: f64 = 0.5;
     let hold = validation::incline((0.8 * mu).atan(), mu, true, Slider::Square, 40_000);
@@ -24,10 +27,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for d in &disks {
         println!(
             "disk impact c_n {:>5}: e {:.5} (closed form {:.5}), t_c {:.6} ({:.6})",
-            d.c_n, d.restitution, d.restitution_closed_form, d.contact_time, d.contact_time_closed_form
+            d.c_n,
+            d.restitution,
+            d.restitution_closed_form,
+            d.contact_time,
+            d.contact_time_closed_form
         );
     }
-    println!("rest separation {:.6e} (closed form {:.6e})", rest.separation, rest.separation_closed_form);
+    println!(
+        "rest separation {:.6e} (closed form {:.6e})",
+        rest.separation, rest.separation_closed_form
+    );
     println!(
         "incline: hold a = {:.2e}; slide a = {:.5} (closed form {:.5}); creep v = {:.5} (c_t limit {:.5}); rolling a = {:.5} ({:.5})",
         hold.acceleration,
@@ -51,7 +61,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "energy_audit": [audit, audit_half],
     });
     std::fs::create_dir_all("docs/validation")?;
-    std::fs::write("docs/validation/validation.json", serde_json::to_string(&out)?)?;
+    std::fs::write(
+        "docs/validation/validation.json",
+        serde_json::to_string(&out)?,
+    )?;
     println!("wrote docs/validation/validation.json");
     Ok(())
 }

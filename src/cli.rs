@@ -28,6 +28,10 @@ pub enum CliError {
     /// The run produced a non-finite number.
     #[error("{0}")]
     NonFinite(String),
+    /// Recording failed (feature `rerun`).
+    #[cfg(feature = "rerun")]
+    #[error(transparent)]
+    Record(#[from] crate::record::rerun::RecordError),
 }
 
 /// Forces output of one body.
@@ -203,4 +207,22 @@ pub fn run(path: &str, engine: Engine) -> Result<String, CliError> {
         }),
     )?;
     Ok(serde_json::to_string(&out).expect("plain data serialises"))
+}
+
+/// `rapier-dem record SCENE.json --engine ... --out FILE.rrd [--every K]` (feature `rerun`):
+/// runs as `run` does, writes the recording and returns a one-line JSON summary
+/// (`{"path", "frames", "last_step", "bytes", "log_seconds"}`).
+#[cfg(feature = "rerun")]
+pub fn record(path: &str, engine: Engine, out: &str, every: Option<u64>) -> Result<String, CliError> {
+    use crate::record::rerun::{record_scene_file, RecordError, RecordRun};
+    let run = RecordRun {
+        engine,
+        every,
+        ..RecordRun::new(out)
+    };
+    match record_scene_file(path, &run) {
+        Ok(summary) => Ok(serde_json::to_string(&summary).expect("plain data serialises")),
+        Err(RecordError::Scene(e)) => Err(CliError::Scene(e)),
+        Err(e) => Err(CliError::Record(e)),
+    }
 }

@@ -48,6 +48,22 @@ enum Command {
         #[arg(long, value_enum, default_value = "kernel")]
         engine: EngineArg,
     },
+    /// Integrate the scene as `run` does and write a Rerun recording (.rrd).
+    #[cfg(feature = "rerun")]
+    Record {
+        /// Scene file.
+        scene: String,
+        /// Integrator.
+        #[arg(long, value_enum, default_value = "kernel")]
+        engine: EngineArg,
+        /// Output recording.
+        #[arg(long)]
+        out: String,
+        /// Log every K steps (default: the scene's snapshot_every); step 0 and the last step
+        /// are always logged.
+        #[arg(long, value_name = "K")]
+        every: Option<u64>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -55,6 +71,13 @@ fn main() -> ExitCode {
     let result = match args.command {
         Command::Forces { scene } => cli::forces(&scene),
         Command::Run { scene, engine } => cli::run(&scene, engine.into()),
+        #[cfg(feature = "rerun")]
+        Command::Record {
+            scene,
+            engine,
+            out,
+            every,
+        } => cli::record(&scene, engine.into(), &out, every),
     };
     match result {
         Ok(text) => {

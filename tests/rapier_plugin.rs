@@ -4,8 +4,7 @@
 
 use rapier_dem::cli::{run_kernel, RunOutput};
 use rapier_dem::kernel::{
-    Body, CoeffTable, ForceField, Model, PairCoeff, PairStyle, Pose, RotationRule,
-    RoundedPolygon, Twist,
+    Body, CoeffTable, ForceField, PairCoeff, PairStyle, Pose, RotationRule, RoundedPolygon, Twist,
 };
 use rapier_dem::rapier::{DemError, DemRotation, DemSettings};
 use rapier_dem::scene::{RunSpec, Scene};
@@ -136,7 +135,13 @@ fn rapier_run(scene: &Value, rotation: DemRotation, f32: bool) -> RunOutput {
 
 fn kernel_run(scene: &Value, rule: RotationRule) -> RunOutput {
     let spec = spec_of(scene);
-    run_kernel(&scene_of(scene), spec.steps, spec.dt, spec.snapshot_every, rule)
+    run_kernel(
+        &scene_of(scene),
+        spec.steps,
+        spec.dt,
+        spec.snapshot_every,
+        rule,
+    )
 }
 
 fn has_contacts(out: &RunOutput) -> bool {
@@ -161,6 +166,26 @@ fn f64_richardson_equals_kernel_for_1000_steps() {
 }
 
 #[test]
+fn f64_equals_kernel_with_both_laws_and_friction_history() {
+    // The LAMMPS 2025 law, and the corrected law with friction history: its springs must
+    // advance once per step although snapshots evaluate the state an extra time.
+    for (model, history) in [("lammps-2025", false), ("fraige", true)] {
+        let mut scene = dense_scene(5, 4, 5, -2.0, 1000);
+        scene["model"] = json!(model);
+        if history {
+            scene["history"] = json!({"k_t": 30.0});
+        }
+        scene["snapshot_every"] = json!(7);
+        let k = kernel_run(&scene, RotationRule::Richardson);
+        let r = rapier_run(&scene, DemRotation::Richardson, false);
+        assert!(has_contacts(&k));
+        let dev = max_dev(&k, &r, true);
+        eprintln!("f64 Richardson vs kernel, {model}, history {history}: {dev:e}");
+        assert!(dev < 1e-9, "{model}: deviation {dev}");
+    }
+}
+
+#[test]
 fn f64_rapier_rotation_equals_kernel_linearized_for_1000_steps() {
     let scene = dense_scene(5, 4, 3, -1.0, 1000);
     let k = kernel_run(&scene, RotationRule::Linearized);
@@ -173,9 +198,11 @@ fn f64_rapier_rotation_equals_kernel_linearized_for_1000_steps() {
     assert!(max_dev(&kr, &r, false) > 1e-9);
 }
 
-/// f32 tolerance: Rapier's state is stored in f32 (relative precision 6e-8); over 1000 steps
-/// of a dense cohesive packing the round-off grows to ~1e-5 in position and angle.
-const F32_TOLERANCE: f64 = 2e-4;
+/// f32 tolerance: Rapier stores positions and velocities in f32. At coordinates of ~6 units
+/// one ulp is 4.8e-7, rounded once per step in x ← x + dt·v; in a dense cohesive packing
+/// these errors add up (and are amplified by the contacts) to 1e-4..3e-4 after 1000 steps
+/// (measured 8.6e-5 here). The error scales with |x|: keep f32 scenes near the origin.
+const F32_TOLERANCE: f64 = 1e-3;
 
 #[test]
 fn f32_close_to_kernel() {
@@ -280,9 +307,7 @@ mod world {
     }
 }
 
-use rapier2d_f64::prelude::{
-    ColliderBuilder, RevoluteJointBuilder, RigidBodyBuilder, Vector as V,
-};
+use rapier2d_f64::prelude::{ColliderBuilder, RevoluteJointBuilder, RigidBodyBuilder, Vector as V};
 use rapier_dem::rapier::f64::{DemCollider, DemStage};
 
 fn style() -> (PairStyle, PairCoeff) {
@@ -310,7 +335,8 @@ fn stage() -> DemStage {
 fn forces_equal_kernel_on_random_states() {
     let scene_v = dense_scene(6, 5, 7, -1.0, 0);
     let scene = scene_of(&scene_v);
-    let mut w = rapier_dem::rapier::f64::SceneWorld::new(&scene, 1e-3, DemSettings::default()).unwrap();
+    let mut w =
+        rapier_dem::rapier::f64::SceneWorld::new(&scene, 1e-3, DemSettings::default()).unwrap();
     let mut rng = Rng(99);
     for round in 0..5 {
         for _ in 0..(37 * round) {
@@ -330,7 +356,7 @@ fn forces_equal_kernel_on_random_states() {
         // the kernel on the same states, laid out at the current angles
         let thetas: Vec<f64> = states.iter().map(|s| s.theta).collect();
         let mut field = ForceField::new(
-            Model::Lammps2025,
+            scene.model,
             scene.style,
             scene.coeffs.clone(),
             &scene.bodies,
@@ -351,8 +377,16 @@ fn forces_equal_kernel_on_random_states() {
         assert!(want.energy != 0.0);
         let scale = want.force.iter().map(|f| f.norm()).fold(1.0, f64::max);
         for k in 0..states.len() {
-            assert!((got.force[k] - want.force[k]).norm() <= 1e-9 * scale, "body {k}");
-            assert!((got.torque[k] - want.torque[k]).abs() <= 1e-9 * scale, "body {k}");
+            assert!(
+                (got.force[k] - want.force[k]).norm() <= 1e-9 * scale,
+                "round {round}, body {k}: {:?} vs {:?}",
+                got.force[k],
+                want.force[k]
+            );
+            assert!(
+                (got.torque[k] - want.torque[k]).abs() <= 1e-9 * scale,
+                "body {k}"
+            );
         }
         assert!((got.energy - want.energy).abs() <= 1e-9 * (1.0 + want.energy.abs()));
         // and what the stage writes into Rapier is that force (after the half-kick start)
@@ -381,10 +415,15 @@ fn forces_equal_kernel_on_random_states() {
 fn candidate_pairs_cover_brute_force_every_step() {
     let scene_v = dense_scene(7, 6, 11, -3.0, 0);
     let scene = scene_of(&scene_v);
-    let mut w = rapier_dem::rapier::f64::SceneWorld::new(&scene, 1e-3, DemSettings::default()).unwrap();
+    let mut w =
+        rapier_dem::rapier::f64::SceneWorld::new(&scene, 1e-3, DemSettings::default()).unwrap();
     // Rapier's AABB margins: prediction/2 per collider; cover cutoff + a step of motion.
     w.params.normalized_prediction_distance = scene.style.cutoff + 0.05;
-    let reach: Vec<f64> = scene.bodies.iter().map(|b| b.shape.bounding_radius()).collect();
+    let reach: Vec<f64> = scene
+        .bodies
+        .iter()
+        .map(|b| b.shape.bounding_radius())
+        .collect();
     let mut checked_pairs = 0usize;
     let mut rapier_seen = 0usize;
     for step in 0..400 {
@@ -419,12 +458,22 @@ fn candidate_pairs_cover_brute_force_every_step() {
 fn teleport_rebuilds_candidates() {
     let mut w = world::World::new(stage(), 1e-3, V::ZERO);
     let sq = RoundedPolygon::rectangle(1.0, 1.0, 0.1).unwrap();
-    let a = w.dem
-        .insert_body(&mut w.bodies, &mut w.colliders, RigidBodyBuilder::dynamic(), DemCollider::new(sq.clone(), 1.0))
+    let a = w
+        .dem
+        .insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            RigidBodyBuilder::dynamic(),
+            DemCollider::new(sq.clone(), 1.0),
+        )
         .unwrap();
     w.dem
-        .insert_body(&mut w.bodies, &mut w.colliders,
-                     RigidBodyBuilder::dynamic().translation(V::new(10.0, 0.0)), DemCollider::new(sq, 1.0))
+        .insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            RigidBodyBuilder::dynamic().translation(V::new(10.0, 0.0)),
+            DemCollider::new(sq, 1.0),
+        )
         .unwrap();
     w.step();
     assert!(w.dem.candidate_pairs().is_empty());
@@ -443,8 +492,15 @@ fn dem_box(w: &mut world::World, half_w: f64, h: f64) {
         (V::new(half_w + t, h * 0.5), t, h * 0.5 + t),
     ] {
         w.dem
-            .insert_body(&mut w.bodies, &mut w.colliders, RigidBodyBuilder::fixed().translation(c),
-                         DemCollider::new(RoundedPolygon::rectangle(2.0 * hx, 2.0 * hy, 0.05).unwrap(), 1.0))
+            .insert_body(
+                &mut w.bodies,
+                &mut w.colliders,
+                RigidBodyBuilder::fixed().translation(c),
+                DemCollider::new(
+                    RoundedPolygon::rectangle(2.0 * hx, 2.0 * hy, 0.05).unwrap(),
+                    1.0,
+                ),
+            )
             .unwrap();
     }
 }
@@ -464,10 +520,15 @@ fn walls_hold_a_pile_under_gravity() {
     let mut grains = vec![];
     for k in 0..40 {
         let (ix, iy) = (k % 8, k / 8);
-        let h = w.dem
-            .insert_body(&mut w.bodies, &mut w.colliders,
-                         RigidBodyBuilder::dynamic().translation(V::new(-2.45 + 0.7 * ix as f64, 0.5 + 0.75 * iy as f64)),
-                         DemCollider::new(grain(k), 0.3))
+        let h = w
+            .dem
+            .insert_body(
+                &mut w.bodies,
+                &mut w.colliders,
+                RigidBodyBuilder::dynamic()
+                    .translation(V::new(-2.45 + 0.7 * ix as f64, 0.5 + 0.75 * iy as f64)),
+                DemCollider::new(grain(k), 0.3),
+            )
             .unwrap();
         grains.push(h);
     }
@@ -488,51 +549,86 @@ fn walls_hold_a_pile_under_gravity() {
 fn pile_and_plain_rapier_bodies_interact_both_ways() {
     let mut w = world::World::new(stage(), 5e-4, V::new(0.0, -9.81));
     // an ordinary Rapier ground: DEM grains rest on it by Rapier's own contact
-    let ground = w.bodies.insert(RigidBodyBuilder::fixed().translation(V::new(0.0, -0.5)));
-    w.colliders.insert_with_parent(ColliderBuilder::cuboid(5.0, 0.5), ground, &mut w.bodies);
+    let ground = w
+        .bodies
+        .insert(RigidBodyBuilder::fixed().translation(V::new(0.0, -0.5)));
+    w.colliders
+        .insert_with_parent(ColliderBuilder::cuboid(40.0, 0.5), ground, &mut w.bodies);
     let mut grains = vec![];
     for k in 0..12 {
-        let h = w.dem
-            .insert_body(&mut w.bodies, &mut w.colliders,
-                         RigidBodyBuilder::dynamic().translation(V::new(-1.2 + 0.65 * (k % 4) as f64, 0.4 + 0.7 * (k / 4) as f64)),
-                         DemCollider::new(grain(k), 0.3))
+        let h = w
+            .dem
+            .insert_body(
+                &mut w.bodies,
+                &mut w.colliders,
+                RigidBodyBuilder::dynamic().translation(V::new(
+                    -1.2 + 0.8 * (k % 4) as f64,
+                    0.4 + 0.8 * (k / 4) as f64,
+                )),
+                DemCollider::new(grain(k), 0.3),
+            )
             .unwrap();
         grains.push(h);
     }
     // an ordinary dynamic box dropped on the pile
-    let boxh = w.bodies.insert(RigidBodyBuilder::dynamic().translation(V::new(0.0, 4.0)));
-    w.colliders.insert_with_parent(ColliderBuilder::cuboid(0.6, 0.3).density(1.0), boxh, &mut w.bodies);
+    let boxh = w
+        .bodies
+        .insert(RigidBodyBuilder::dynamic().translation(V::new(0.0, 4.0)));
+    w.colliders.insert_with_parent(
+        ColliderBuilder::cuboid(0.6, 0.3).density(1.0),
+        boxh,
+        &mut w.bodies,
+    );
     let mut pushed = false;
     for _ in 0..6000 {
         w.step();
         // the box presses the grains: some grain moves down/sideways after the impact
         if w.bodies[boxh].translation().y < 3.0 {
-            pushed |= grains.iter().any(|h| w.bodies[h.body].linvel().length() > 0.05);
+            pushed |= grains
+                .iter()
+                .any(|h| w.bodies[h.body].linvel().length() > 0.05);
         }
     }
     for h in &grains {
         let p = w.bodies[h.body].translation();
         assert!(p.y > 0.0, "a grain fell through the Rapier ground: {p:?}");
     }
-    let top_grain = grains.iter().map(|h| w.bodies[h.body].translation().y).fold(f64::MIN, f64::max);
+    let top_grain = grains
+        .iter()
+        .map(|h| w.bodies[h.body].translation().y)
+        .fold(f64::MIN, f64::max);
     let by = w.bodies[boxh].translation().y;
     assert!(by > 0.3 && by < 3.5, "box at {by}");
     // the box rests on the pile, not on the ground: it is above the lowest grains
-    assert!(by > 0.6, "box sank through the pile: {by}, top grain {top_grain}");
+    assert!(
+        by > 0.6,
+        "box sank through the pile: {by}, top grain {top_grain}"
+    );
     assert!(pushed);
 }
 
 #[test]
 fn kinematic_dem_paddle_pushes_grains() {
     let mut w = world::World::new(stage(), 5e-4, V::ZERO);
-    let paddle = w.dem
-        .insert_body(&mut w.bodies, &mut w.colliders,
-                     RigidBodyBuilder::kinematic_velocity_based().translation(V::new(-2.0, 0.0)).linvel(V::new(1.0, 0.0)),
-                     DemCollider::new(RoundedPolygon::rectangle(0.3, 2.0, 0.05).unwrap(), 1.0))
+    let paddle = w
+        .dem
+        .insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            RigidBodyBuilder::kinematic_velocity_based()
+                .translation(V::new(-2.0, 0.0))
+                .linvel(V::new(1.0, 0.0)),
+            DemCollider::new(RoundedPolygon::rectangle(0.3, 2.0, 0.05).unwrap(), 1.0),
+        )
         .unwrap();
-    let g = w.dem
-        .insert_body(&mut w.bodies, &mut w.colliders, RigidBodyBuilder::dynamic(),
-                     DemCollider::new(grain(0), 0.3))
+    let g = w
+        .dem
+        .insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            RigidBodyBuilder::dynamic(),
+            DemCollider::new(grain(0), 0.3),
+        )
         .unwrap();
     for _ in 0..4000 {
         w.step();
@@ -545,12 +641,21 @@ fn kinematic_dem_paddle_pushes_grains() {
 #[test]
 fn joint_on_a_dem_body_holds() {
     let mut w = world::World::new(stage(), 5e-4, V::new(0.0, -9.81));
-    let anchor = w.bodies.insert(RigidBodyBuilder::fixed().translation(V::new(0.0, 3.0)));
-    let bob = w.dem
-        .insert_body(&mut w.bodies, &mut w.colliders,
-                     RigidBodyBuilder::dynamic().translation(V::new(1.5, 3.0)), DemCollider::new(grain(1), 0.5))
+    let anchor = w
+        .bodies
+        .insert(RigidBodyBuilder::fixed().translation(V::new(0.0, 3.0)));
+    let bob = w
+        .dem
+        .insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            RigidBodyBuilder::dynamic().translation(V::new(1.5, 3.0)),
+            DemCollider::new(grain(1), 0.5),
+        )
         .unwrap();
-    let joint = RevoluteJointBuilder::new().local_anchor1(V::ZERO).local_anchor2(V::new(-1.5, 0.0));
+    let joint = RevoluteJointBuilder::new()
+        .local_anchor1(V::ZERO)
+        .local_anchor2(V::new(-1.5, 0.0));
     w.joints.insert(anchor, bob.body, joint, true);
     let mut lowest = f64::MAX;
     for _ in 0..2000 {
@@ -567,27 +672,95 @@ fn joint_on_a_dem_body_holds() {
 fn errors_are_typed() {
     let mut w = world::World::new(stage(), 1e-3, V::ZERO);
     let sq = RoundedPolygon::rectangle(1.0, 1.0, 0.1).unwrap();
-    let e = w.dem
-        .insert_body(&mut w.bodies, &mut w.colliders, RigidBodyBuilder::dynamic(), DemCollider::new(sq.clone(), -1.0))
+    let e = w
+        .dem
+        .insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            RigidBodyBuilder::dynamic(),
+            DemCollider::new(sq.clone(), -1.0),
+        )
         .unwrap_err();
     assert!(matches!(e, DemError::Body(_)));
-    let h = w.dem
-        .insert_body(&mut w.bodies, &mut w.colliders, RigidBodyBuilder::dynamic(), DemCollider::new(sq.clone(), 1.0))
+    let e = w
+        .dem
+        .insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            RigidBodyBuilder::dynamic(),
+            DemCollider::new(sq.clone(), 1.0).izz(0.0),
+        )
+        .unwrap_err();
+    assert!(matches!(e, DemError::Body(_)));
+    let bent = RoundedPolygon {
+        vertices: vec![
+            nalgebra::Vector2::new(0.0, 0.0),
+            nalgebra::Vector2::new(1.0, 0.0),
+            nalgebra::Vector2::new(0.2, 0.2),
+            nalgebra::Vector2::new(0.0, 1.0),
+        ],
+        rounded_radius: 0.1,
+        enclosing_radius: 1.0,
+    };
+    let e = w
+        .dem
+        .insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            RigidBodyBuilder::dynamic(),
+            DemCollider::new(bent, 1.0),
+        )
+        .unwrap_err();
+    assert!(matches!(e, DemError::Shape(_)));
+    let h = w
+        .dem
+        .insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            RigidBodyBuilder::dynamic(),
+            DemCollider::new(sq.clone(), 1.0),
+        )
         .unwrap();
-    let e = w.dem
-        .attach(&mut w.bodies, &mut w.colliders, h.body, DemCollider::new(sq.clone(), 1.0))
+    let e = w
+        .dem
+        .attach(
+            &mut w.bodies,
+            &mut w.colliders,
+            h.body,
+            DemCollider::new(sq.clone(), 1.0),
+        )
         .unwrap_err();
     assert!(matches!(e, DemError::AlreadyRegistered(_)));
-    let angle = w.dem.insert_body(&mut w.bodies, &mut w.colliders,
-                                  RigidBodyBuilder::dynamic().rotation(0.5), DemCollider::new(sq.clone(), 1.0).angle(1.0));
+    let angle = w.dem.insert_body(
+        &mut w.bodies,
+        &mut w.colliders,
+        RigidBodyBuilder::dynamic().rotation(0.5),
+        DemCollider::new(sq.clone(), 1.0).angle(1.0),
+    );
     assert!(matches!(angle, Err(DemError::AngleMismatch { .. })));
     let mut islands = rapier2d_f64::prelude::IslandManager::new();
     let mut mb = rapier2d_f64::prelude::MultibodyJointSet::new();
-    w.bodies.remove(h.body, &mut islands, &mut w.colliders, &mut w.joints, &mut mb, true);
+    let mut soft = rapier2d_f64::prelude::SoftBodySet::new();
+    w.bodies.remove(
+        h.body,
+        &mut islands,
+        &mut w.colliders,
+        &mut w.joints,
+        &mut mb,
+        &mut soft,
+        true,
+    );
     let e = w.dem.prepare_step(&mut w.bodies, V::ZERO).unwrap_err();
     assert!(matches!(e, DemError::MissingBody(_)));
     assert!(w.dem.unregister(h.body));
     assert!(w.dem.prepare_step(&mut w.bodies, V::ZERO).is_ok());
-    assert!(DemStage::new(PairStyle { delta_ua: 0.0, ..style().0 }, style().1).is_err());
+    assert!(DemStage::new(
+        PairStyle {
+            delta_ua: 0.0,
+            ..style().0
+        },
+        style().1
+    )
+    .is_err());
     let _ = (Body::new(sq, 1.0).unwrap(), CoeffTable::new(1, style().1));
 }

@@ -1,4 +1,5 @@
 //! Precision-independent parts of the plugin: errors, settings, rotation helpers.
+#![cfg_attr(not(any(feature = "f64", feature = "f32")), allow(dead_code))]
 
 use crate::kernel::{BodyError, ParamError, ShapeError};
 use nalgebra::Vector2;
@@ -74,6 +75,9 @@ pub struct DemSettings {
     pub verlet_skin: Option<f64>,
     /// Whether the per-contact forces of the last step are kept (`contacts()`).
     pub record_contacts: bool,
+    /// Threads of the kernel's pair loop (1 = the calling thread; results are bitwise
+    /// identical for any count; needs the crate's `parallel` feature to have an effect).
+    pub threads: usize,
 }
 
 impl Default for DemSettings {
@@ -82,6 +86,7 @@ impl Default for DemSettings {
             rotation: DemRotation::Richardson,
             verlet_skin: None,
             record_contacts: true,
+            threads: 1,
         }
     }
 }
@@ -97,6 +102,29 @@ pub struct CandidateReport {
     pub rapier_pairs: usize,
     /// Interacting pairs Rapier does not list.
     pub missing_in_rapier: usize,
+}
+
+/// Energies of a DEM state (dynamic grains only; walls and kinematic bodies excluded).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DemEnergies {
+    /// Σ ½·m·|v|² with synchronised velocities.
+    pub translational: f64,
+    /// Σ ½·izz·ω² with synchronised angular velocities.
+    pub rotational: f64,
+    /// Pair energy of the law.
+    pub pair: f64,
+}
+
+impl DemEnergies {
+    /// Kinetic energy, translational plus rotational.
+    pub fn kinetic(&self) -> f64 {
+        self.translational + self.rotational
+    }
+
+    /// Kinetic plus pair energy.
+    pub fn total(&self) -> f64 {
+        self.kinetic() + self.pair
+    }
 }
 
 /// Re-wraps `wrapped` to the branch nearest `prev` (continuous angles).
@@ -134,4 +162,3 @@ pub(crate) fn half_rotor(phi: f64) -> Vector2<f64> {
     let (s, c) = (0.5 * phi).sin_cos();
     Vector2::new(c, s)
 }
-

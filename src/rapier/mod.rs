@@ -29,50 +29,20 @@
 //! - Fixed and kinematic bodies with DEM colliders are walls: the kernel uses their Rapier
 //!   velocity and gives them no force (infinite mass).
 //!
+//! # Precision and cost
+//! - f64, [`DemRotation::Richardson`]: a Rapier run equals a kernel run to round-off (7e-13
+//!   over 1,000 steps of dense packings, both laws) and the LAMMPS trajectories to 1.6e-12.
+//!   [`DemRotation::Rapier`] equals the kernel's `RotationRule::Linearized` to 1e-12.
+//! - f32: Rapier stores positions in f32, so each step rounds x + dt·v to an ulp of |x|;
+//!   deviations from the kernel grow with the coordinates (1e-4 over 1,000 steps near the
+//!   origin, 0.2 over 2,000 steps on a 40-unit lattice).
+//! - Cost: the kernel's force evaluation plus Rapier's step; the Richardson rotation adds
+//!   Rapier's handling of one user-set rotation per grain and step (0.5 µs per grain).
+//!
 //! # Drop into a Rapier project
 //! The user's loop changes by one call: `dem.step(...)` replaces `pipeline.step(...)`, with the
-//! user's hooks as an argument (chained after the DEM hooks).
-//! ```
-//! use rapier2d_f64::prelude::*;
-//! use rapier_dem::kernel::{PairCoeff, PairStyle, RoundedPolygon};
-//! use rapier_dem::rapier::f64::{dem_integration_parameters, DemCollider, DemStage};
-//!
-//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! let mut bodies = RigidBodySet::new();
-//! let mut colliders = ColliderSet::new();
-//! let mut dem = DemStage::new(
-//!     PairStyle { c_n: 0.1, c_t: 0.1, mu: 0.1, delta_ua: 0.5, cutoff: 0.1 },
-//!     PairCoeff { k_n: 100.0, k_na: 2.0 },
-//! )?;
-//! // A wall and a grain: ordinary Rapier bodies, each with a DEM collider.
-//! dem.insert_body(&mut bodies, &mut colliders, RigidBodyBuilder::fixed(),
-//!                 DemCollider::new(RoundedPolygon::rectangle(20.0, 0.5, 0.05)?, 1.0))?;
-//! let grain = dem.insert_body(&mut bodies, &mut colliders,
-//!                             RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 0.9)),
-//!                             DemCollider::new(RoundedPolygon::regular(6, 0.5, 0.05)?, 1.0))?;
-//! // Ordinary Rapier objects keep working next to the grains.
-//! let ball = bodies.insert(RigidBodyBuilder::dynamic().translation(Vector::new(3.0, 2.0)));
-//! colliders.insert_with_parent(ColliderBuilder::ball(0.3), ball, &mut bodies);
-//!
-//! let params = dem_integration_parameters(1e-3); // one substep, no CCD, no speed cap
-//! let gravity = Vector::new(0.0, -9.81);
-//! let (mut pipeline, mut islands) = (PhysicsPipeline::new(), IslandManager::new());
-//! let (mut broad_phase, mut narrow_phase) = (BroadPhaseBvh::new(), NarrowPhase::new());
-//! let (mut impulse_joints, mut multibody_joints) = (ImpulseJointSet::new(), MultibodyJointSet::new());
-//! let (mut soft_bodies, mut ccd) = (SoftBodySet::new(), CCDSolver::new());
-//! for _ in 0..100 {
-//!     // was: pipeline.step(gravity, &params, ..., &(), &());
-//!     dem.step(&mut pipeline, gravity, &params, &mut islands, &mut broad_phase,
-//!              &mut narrow_phase, &mut bodies, &mut colliders, &mut impulse_joints,
-//!              &mut multibody_joints, &mut soft_bodies, &mut ccd, &(), &())?;
-//!     for c in dem.contacts() {
-//!         let _force_on_body1 = c.normal_force + c.tangential_force; // force chains
-//!     }
-//! }
-//! assert!(bodies[grain.body].translation().y < 0.9);
-//! # Ok(())
-//! # }
-//! ```
+//! user's hooks as an argument (chained after the DEM hooks). See the example on [`f64`] (a doc
+//! test, compiled with the `f64` feature).
 //!
 //! # Settings and why
 //! | setting | value | why |
@@ -87,18 +57,66 @@
 //! | collider density | 0 | Rapier's mass of a round shape ignores the border radius |
 //! | body additional mass properties | `MassProperties::new(0, m, izz)` | explicit mass and inertia, centre of mass at the body-frame origin |
 //! | collider contact skin | 0 | DEM pairs never reach the solver; a skin would leave a gap in contacts with ordinary colliders |
-//! | user force / torque | reset, then the DEM force each step | `add_force` persists until `reset_forces` |
+//! | DEM–DEM pairs (walls included) | `filter_contact_pair` → `None` | no Rapier response and no manifold (3× cheaper than `Some(SolverFlags::empty())`); the pair stays in `contact_pairs()` |
+//! | DEM–ordinary pairs | Rapier's contact (or the user's hooks) | grains rest on, push and are pushed by ordinary bodies |
+//! | user force / torque of grains | reset, then the DEM force each step | `add_force` persists until `reset_forces`; the stage owns these two |
 //! | first step of a grain | ½F(0), ½ of Rapier's gravity cancelled | velocity-Verlet half-kick start: u(1) = v(½) |
 //! | reported velocity | u(n) + ½dt·F(n)/m, ω likewise | LAMMPS's synchronised full-step velocity |
-//! | rotation | [`DemRotation::Richardson`] (default): set after each step by the LAMMPS Richardson rule | matches LAMMPS to round-off; [`DemRotation::Rapier`] keeps Rapier's atan(ω·dt) rule (= kernel `RotationRule::Linearized`) |
+//! | rotation | `DemRotation::Richardson` (default): set after each step by LAMMPS's Richardson rule | equals LAMMPS to round-off; `DemRotation::Rapier` keeps Rapier's own atan(ω·dt) rule (= kernel `RotationRule::Linearized`) and is cheaper |
 //! | gravity | Rapier gravity | Rapier adds m·g·gravity_scale to the force, as the kernel adds m·g |
-//! | candidate pairs | kernel Verlet list, skin = 0.2 × mean bounding radius | never misses a pair; Rapier's pairs are one step old |
+//! | candidate pairs | the kernel's Verlet list over the grains' centres (skin 0.2 × mean bounding radius), rebuilt when a grain moved more than half the skin | never misses a pair of the kernel's rule; Rapier's own pairs are one step old and are only cross-checked (`check_narrow_phase`) |
+//! | fixed / kinematic bodies with DEM colliders | walls | the kernel uses their Rapier velocity and gives them no force |
 
 mod common;
-pub use common::{CandidateReport, DemError, DemRotation, DemSettings};
-pub(crate) use common::{half_rotor, rot_of_rotor, richardson_step, unwrap_angle};
+#[cfg(any(feature = "f64", feature = "f32"))]
+pub(crate) use common::{half_rotor, richardson_step, rot_of_rotor, unwrap_angle};
+pub use common::{CandidateReport, DemEnergies, DemError, DemRotation, DemSettings};
 
 /// The plugin on `rapier2d-f64`.
+///
+/// # Drop into a Rapier project
+/// ```
+/// use rapier2d_f64::prelude::*;
+/// use rapier_dem::kernel::{PairCoeff, PairStyle, RoundedPolygon};
+/// use rapier_dem::rapier::f64::{dem_integration_parameters, DemCollider, DemStage};
+///
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// let mut bodies = RigidBodySet::new();
+/// let mut colliders = ColliderSet::new();
+/// let mut dem = DemStage::new(
+///     PairStyle { c_n: 0.1, c_t: 0.1, mu: 0.1, delta_ua: 0.5, cutoff: 0.1 },
+///     PairCoeff { k_n: 100.0, k_na: 2.0 },
+/// )?;
+/// // A wall and a grain: ordinary Rapier bodies, each with a DEM collider.
+/// dem.insert_body(&mut bodies, &mut colliders, RigidBodyBuilder::fixed(),
+///                 DemCollider::new(RoundedPolygon::rectangle(20.0, 0.5, 0.05)?, 1.0))?;
+/// let grain = dem.insert_body(&mut bodies, &mut colliders,
+///                             RigidBodyBuilder::dynamic().translation(Vector::new(0.0, 0.9)),
+///                             DemCollider::new(RoundedPolygon::regular(6, 0.5, 0.05)?, 1.0))?;
+/// // Ordinary Rapier objects keep working next to the grains.
+/// let ball = bodies.insert(RigidBodyBuilder::dynamic().translation(Vector::new(3.0, 2.0)));
+/// colliders.insert_with_parent(ColliderBuilder::ball(0.3), ball, &mut bodies);
+///
+/// let params = dem_integration_parameters(1e-3); // one substep, no CCD, no speed cap
+/// let gravity = Vector::new(0.0, -9.81);
+/// let (mut pipeline, mut islands) = (PhysicsPipeline::new(), IslandManager::new());
+/// let (mut broad_phase, mut narrow_phase) = (BroadPhaseBvh::new(), NarrowPhase::new());
+/// let (mut impulse_joints, mut multibody_joints) = (ImpulseJointSet::new(), MultibodyJointSet::new());
+/// let (mut soft_bodies, mut ccd) = (SoftBodySet::new(), CCDSolver::new());
+/// for _ in 0..100 {
+///     // was: pipeline.step(gravity, &params, ..., &(), &());
+///     dem.step(&mut pipeline, gravity, &params, &mut islands, &mut broad_phase,
+///              &mut narrow_phase, &mut bodies, &mut colliders, &mut impulse_joints,
+///              &mut multibody_joints, &mut soft_bodies, &mut ccd, &(), &())?;
+///     for c in dem.contacts() {
+///         let _force_on_body1 = c.normal_force + c.tangential_force; // force chains
+///     }
+/// }
+/// assert!(bodies[grain.body].translation().y < 0.9);
+/// # Ok(())
+/// # }
+/// ```
+///
 #[cfg(feature = "f64")]
 #[allow(clippy::unnecessary_cast)]
 pub mod f64 {

@@ -20,13 +20,13 @@ use rapier::pipeline::{
 
 use crate::cli::{BodySnapshot, RunOutput, Snapshot};
 use crate::kernel::{
-    Body, BodyState, CoeffTable, ContactKind, ForceField, Model, PairCoeff, PairStyle, Pose,
-    RoundedPolygon, Twist,
+    Body, BodyState, CoeffTable, ContactKind, ForceField, FrictionHistory, Model, PairCoeff,
+    PairStyle, Pose, RoundedPolygon, Twist,
 };
 use crate::scene::{RunSpec, Scene};
 
 use super::{
-    half_rotor, richardson_step, rot_of_rotor, unwrap_angle, CandidateReport,
+    half_rotor, richardson_step, rot_of_rotor, unwrap_angle, CandidateReport, DemEnergies,
     DemError, DemRotation, DemSettings,
 };
 
@@ -157,7 +157,11 @@ impl DemCollider {
     }
 
     fn kernel_body(&self) -> Result<Body, DemError> {
-        let izz = self.izz.unwrap_or_else(|| self.shape.default_izz(self.mass));
+        // The fields are public: validate the shape again.
+        RoundedPolygon::new(self.shape.vertices.clone(), self.shape.rounded_radius)?;
+        let izz = self
+            .izz
+            .unwrap_or_else(|| self.shape.default_izz(self.mass));
         let b = Body {
             shape: self.shape.clone(),
             mass: self.mass,
@@ -296,7 +300,8 @@ impl PhysicsHooks for DemHooks<'_> {
         // Rapier's default rule, which an active filter replaces: no contact between two
         // non-dynamic bodies.
         let dynamic = |b: Option<RigidBodyHandle>| {
-            b.and_then(|b| ctx.bodies.get(b)).is_some_and(|b| b.is_dynamic())
+            b.and_then(|b| ctx.bodies.get(b))
+                .is_some_and(|b| b.is_dynamic())
         };
         if dynamic(ctx.rigid_body1) || dynamic(ctx.rigid_body2) {
             Some(SolverFlags::COMPUTE_RIGID_IMPULSES)
@@ -333,27 +338,47 @@ pub struct DemStage {
     field: Option<ForceField>,
     poses: Vec<Pose>,
     twists: Vec<Twist>,
+    history: Option<FrictionHistory>,
     evaluated: bool,
+    /// Whether the last evaluation describes the current state (no step since).
+    fresh: bool,
+    /// Time since the last evaluation, by which friction-history springs advance at the next.
+    pending_dt: f64,
     steps: u64,
 }
 
 impl DemStage {
-    /// A stage with the LAMMPS 2025 law, one set of coefficients for every type pair, and
-    /// default settings (Richardson rotation).
+    /// A stage with the kernel's default law (`Model::default()`), one set of coefficients for
+    /// every type pair, and default settings (Richardson rotation).
     pub fn new(style: PairStyle, coeff: PairCoeff) -> Result<Self, DemError> {
+        Self::with_model(Model::default(), style, coeff)
+    }
+
+    /// [`Self::new`] with a given law (e.g. `Model::Lammps2025` for LAMMPS parity).
+    pub fn with_model(model: Model, style: PairStyle, coeff: PairCoeff) -> Result<Self, DemError> {
         style.validate()?;
         coeff.validate()?;
         Ok(Self::with_table(
-            Model::Lammps2025,
+            model,
             style,
             CoeffTable::new(1, coeff),
             DemSettings::default(),
         ))
     }
 
+    /// The force law.
+    pub fn model(&self) -> Model {
+        self.model
+    }
+
     /// A stage with a given law, per type pair table and settings (parameters checked by the
     /// caller, e.g. a validated scene).
-    pub fn with_table(model: Model, style: PairStyle, coeffs: CoeffTable, settings: DemSettings) -> Self {
+    pub fn with_table(
+        model: Model,
+        style: PairStyle,
+        coeffs: CoeffTable,
+        settings: DemSettings,
+    ) -> Self {
         Self {
             model,
             style,
@@ -364,7 +389,10 @@ impl DemStage {
             field: None,
             poses: Vec::new(),
             twists: Vec::new(),
+            history: None,
             evaluated: false,
+            fresh: false,
+            pending_dt: 0.0,
             steps: 0,
         }
     }
@@ -377,6 +405,13 @@ impl DemStage {
     /// Changes the settings (takes effect at the next step).
     pub fn set_settings(&mut self, settings: DemSettings) {
         self.settings = settings;
+        self.field = None;
+    }
+
+    /// Sets the friction history of the corrected law (`Model::Fraige`; ignored by the LAMMPS
+    /// law). Springs start empty.
+    pub fn set_friction_history(&mut self, history: Option<FrictionHistory>) {
+        self.history = history;
         self.field = None;
     }
 
@@ -464,11 +499,8 @@ impl DemStage {
         let kb = grain.kernel_body()?;
         let shape = collider_shape(&grain.shape)?;
         let handle = bodies.insert(body);
-        let collider = colliders.insert_with_parent(
-            ColliderBuilder::new(shape).density(0.0),
-            handle,
-            bodies,
-        );
+        let collider =
+            colliders.insert_with_parent(ColliderBuilder::new(shape).density(0.0), handle, bodies);
         self.register(bodies, colliders, handle, collider, kb, grain.angle)
     }
 
@@ -505,7 +537,9 @@ impl DemStage {
         let co = colliders
             .get(collider)
             .ok_or(DemError::UnknownCollider(raw_collider(collider)))?;
-        let body = co.parent().ok_or(DemError::NoParent(raw_collider(collider)))?;
+        let body = co
+            .parent()
+            .ok_or(DemError::NoParent(raw_collider(collider)))?;
         if self.index_of_body(body).is_some() {
             return Err(DemError::AlreadyRegistered(raw_body(body)));
         }
@@ -549,9 +583,16 @@ impl DemStage {
         let theta0 = match angle {
             Some(a) => {
                 let d = unwrap_angle(a, from_rapier) - a;
-                let tol = if (Real::EPSILON as f64) < 1e-10 { 1e-9 } else { 1e-5 };
+                let tol = if (Real::EPSILON as f64) < 1e-10 {
+                    1e-9
+                } else {
+                    1e-5
+                };
                 if !a.is_finite() || d.abs() > tol {
-                    return Err(DemError::AngleMismatch { given: a, rapier: from_rapier });
+                    return Err(DemError::AngleMismatch {
+                        given: a,
+                        rapier: from_rapier,
+                    });
                 }
                 a
             }
@@ -600,14 +641,28 @@ impl DemStage {
         let thetas: Vec<f64> = self.entries.iter().map(|e| e.theta0).collect();
         let skin = self.settings.verlet_skin.unwrap_or_else(|| {
             let n = bodies.len().max(1) as f64;
-            let mean = bodies.iter().map(|b| b.shape.bounding_radius()).sum::<f64>() / n;
+            let mean = bodies
+                .iter()
+                .map(|b| b.shape.bounding_radius())
+                .sum::<f64>()
+                / n;
             (0.2 * mean).max(1e-3 * self.style.cutoff.max(1.0))
         });
-        let mut field =
-            ForceField::new(self.model, self.style, self.coeffs.clone(), &bodies, &thetas, skin);
+        let mut field = ForceField::new(
+            self.model,
+            self.style,
+            self.coeffs.clone(),
+            &bodies,
+            &thetas,
+            skin,
+        );
         field.record_contacts = self.settings.record_contacts;
+        field.history = self.history.clone();
+        field.set_threads(self.settings.threads);
         self.field = Some(field);
-        self.poses.resize(self.entries.len(), Pose::at(Vector2::zeros()));
+        self.fresh = false;
+        self.poses
+            .resize(self.entries.len(), Pose::at(Vector2::zeros()));
         self.twists.resize(self.entries.len(), Twist::default());
         self.poses.truncate(self.entries.len());
         self.twists.truncate(self.entries.len());
@@ -616,8 +671,12 @@ impl DemStage {
     /// Computes the kernel forces of the current Rapier state (poses and velocities) without
     /// applying them; [`Self::forces`], [`Self::contacts`] and [`Self::state`] then describe
     /// that state.
+    ///
+    /// Evaluating the same state again (no step, no change in Rapier since) reuses the last
+    /// result, so friction-history springs advance exactly once per step.
     pub fn evaluate(&mut self, bodies: &RigidBodySet) -> Result<(), DemError> {
         self.ensure_field();
+        let mut same = self.fresh;
         for (k, e) in self.entries.iter_mut().enumerate() {
             let rb = bodies
                 .get(e.handle.body)
@@ -637,11 +696,11 @@ impl DemStage {
                 e.rotor = half_rotor(e.phi);
                 e.written = (z.re, z.im);
             }
-            self.poses[k] = Pose {
+            let pose = Pose {
                 center: vec64(rb.translation()),
                 rot: e.rot,
             };
-            self.twists[k] = if rb.is_fixed() {
+            let twist = if rb.is_fixed() {
                 Twist::default()
             } else {
                 Twist {
@@ -649,11 +708,20 @@ impl DemStage {
                     omega: to64(rb.angvel()),
                 }
             };
+            same &= self.poses[k] == pose && self.twists[k] == twist;
+            self.poses[k] = pose;
+            self.twists[k] = twist;
+        }
+        if same {
+            return Ok(());
         }
         if let Some(field) = self.field.as_mut() {
+            field.history_dt = self.pending_dt;
             field.compute(&self.poses, &self.twists);
         }
+        self.pending_dt = 0.0;
         self.evaluated = true;
+        self.fresh = true;
         Ok(())
     }
 
@@ -661,7 +729,11 @@ impl DemStage {
     /// as the user force and torque of every dynamic grain (replacing what was there). The
     /// first step of a grain applies half its force (and cancels half of Rapier's gravity), the
     /// half-kick start of velocity Verlet.
-    pub fn prepare_step(&mut self, bodies: &mut RigidBodySet, gravity: Vector) -> Result<(), DemError> {
+    pub fn prepare_step(
+        &mut self,
+        bodies: &mut RigidBodySet,
+        gravity: Vector,
+    ) -> Result<(), DemError> {
         self.evaluate(bodies)?;
         let Some(field) = self.field.as_ref() else {
             return Ok(());
@@ -714,7 +786,8 @@ impl DemStage {
             }
         }
         self.steps += 1;
-        self.evaluated = false;
+        self.fresh = false;
+        self.pending_dt = dt;
         Ok(())
     }
 
@@ -766,10 +839,13 @@ impl DemStage {
         self.finish_step(bodies, params.dt)
     }
 
-    /// Pair forces and torques of the last evaluation, grains in registration order
-    /// (`None` before the first evaluation).
+    /// Pair forces and torques of the last evaluation (after a step: the forces that step
+    /// applied), grains in registration order; `None` before the first evaluation.
     pub fn forces(&self) -> Option<&crate::kernel::Forces> {
-        self.field.as_ref().filter(|_| self.evaluated).map(|f| f.forces())
+        self.field
+            .as_ref()
+            .filter(|_| self.evaluated)
+            .map(|f| f.forces())
     }
 
     /// Pair energy of the last evaluation.
@@ -818,7 +894,13 @@ impl DemStage {
     /// synchronised to the full step, v(n) = u(n) + ½dt·F(n)/m (likewise ω), with F(n) from
     /// the last [`Self::evaluate`] (call it first) plus gravity. Before a grain's first step
     /// the velocities are Rapier's as given.
-    pub fn state(&self, k: usize, bodies: &RigidBodySet, gravity: Vector, dt: Real) -> Result<BodyState, DemError> {
+    pub fn state(
+        &self,
+        k: usize,
+        bodies: &RigidBodySet,
+        gravity: Vector,
+        dt: Real,
+    ) -> Result<BodyState, DemError> {
         let e = self.entries.get(k).ok_or(DemError::UnknownIndex(k))?;
         let rb = bodies
             .get(e.handle.body)
@@ -829,7 +911,10 @@ impl DemStage {
             velocity = Vector2::zeros();
             omega = 0.0;
         } else if e.dynamic && e.started {
-            let f = self.forces().ok_or(DemError::NotEvaluated)?;
+            let f = self
+                .forces()
+                .filter(|_| self.fresh)
+                .ok_or(DemError::NotEvaluated)?;
             let half = 0.5 * to64(dt);
             let g = vec64(gravity) * (e.body.mass * to64(rb.gravity_scale()));
             velocity += (f.force[k] + g) * (half / e.body.mass);
@@ -843,8 +928,50 @@ impl DemStage {
         })
     }
 
+    /// Synchronised states of all grains into `out` (cleared first; reuses its capacity), from
+    /// the last [`Self::evaluate`].
+    pub fn states_into(
+        &self,
+        bodies: &RigidBodySet,
+        gravity: Vector,
+        dt: Real,
+        out: &mut Vec<BodyState>,
+    ) -> Result<(), DemError> {
+        out.clear();
+        for k in 0..self.entries.len() {
+            out.push(self.state(k, bodies, gravity, dt)?);
+        }
+        Ok(())
+    }
+
+    /// Energies of the current state: evaluates the forces, then sums the kinetic energy of
+    /// the dynamic grains with synchronised velocities.
+    pub fn energies(
+        &mut self,
+        bodies: &RigidBodySet,
+        gravity: Vector,
+        dt: Real,
+    ) -> Result<DemEnergies, DemError> {
+        self.evaluate(bodies)?;
+        let mut e = DemEnergies {
+            pair: self.pair_energy(),
+            ..DemEnergies::default()
+        };
+        for k in 0..self.entries.len() {
+            let b = &self.entries[k].body;
+            if b.fixed {
+                continue;
+            }
+            let s = self.state(k, bodies, gravity, dt)?;
+            e.translational += 0.5 * b.mass * s.velocity.norm_squared();
+            e.rotational += 0.5 * b.izz * s.omega * s.omega;
+        }
+        Ok(e)
+    }
+
     /// Checks Rapier's narrow-phase pairs against the kernel: every pair with an interaction in
-    /// the last evaluation must be a Rapier contact pair (needs `record_contacts`).
+    /// the last evaluation, and at least one dynamic grain, should be a Rapier contact pair
+    /// (Rapier never pairs two non-dynamic bodies). Needs `record_contacts`.
     pub fn check_narrow_phase(&self, narrow_phase: &NarrowPhase) -> CandidateReport {
         let mut rapier_pairs: Vec<(u32, u32)> = narrow_phase
             .contact_pairs()
@@ -860,6 +987,10 @@ impl DemStage {
             .contact_records()
             .iter()
             .filter(|c| c.separation <= self.style.cutoff)
+            .filter(|c| {
+                let dynamic = |k: usize| self.entries.get(k).is_some_and(|e| e.dynamic);
+                dynamic(c.body_a) || dynamic(c.body_b)
+            })
             .map(|c| {
                 let (a, b) = (c.body_a as u32, c.body_b as u32);
                 (a.min(b), a.max(b))
@@ -914,7 +1045,9 @@ impl SceneWorld {
     /// Builds a Rapier world for a validated scene: fixed bodies become Rapier fixed bodies,
     /// the others dynamic; gravity is Rapier gravity.
     pub fn new(scene: &Scene, dt: f64, settings: DemSettings) -> Result<Self, DemError> {
-        let mut stage = DemStage::with_table(scene.model, scene.style, scene.coeffs.clone(), settings);
+        let mut stage =
+            DemStage::with_table(scene.model, scene.style, scene.coeffs.clone(), settings);
+        stage.set_friction_history(scene.history.clone());
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
         for (b, s) in scene.bodies.iter().zip(&scene.states) {
@@ -976,7 +1109,10 @@ impl SceneWorld {
     pub fn states(&mut self) -> Result<Vec<BodyState>, DemError> {
         self.stage.evaluate(&self.bodies)?;
         (0..self.stage.len())
-            .map(|k| self.stage.state(k, &self.bodies, self.gravity, self.params.dt))
+            .map(|k| {
+                self.stage
+                    .state(k, &self.bodies, self.gravity, self.params.dt)
+            })
             .collect()
     }
 
@@ -985,11 +1121,14 @@ impl SceneWorld {
         let states = self.states()?;
         let mut ke = 0.0;
         for (k, s) in states.iter().enumerate() {
-            let Some(e) = self.stage.entries.get(k) else { continue };
+            let Some(e) = self.stage.entries.get(k) else {
+                continue;
+            };
             if e.body.fixed {
                 continue;
             }
-            ke += 0.5 * e.body.mass * s.velocity.norm_squared() + 0.5 * e.body.izz * s.omega * s.omega;
+            ke += 0.5 * e.body.mass * s.velocity.norm_squared()
+                + 0.5 * e.body.izz * s.omega * s.omega;
         }
         let step = self.stage.step_count();
         Ok(Snapshot {
@@ -1017,13 +1156,20 @@ pub fn run_scene(scene: &Scene, spec: RunSpec) -> Result<RunOutput, DemError> {
 }
 
 /// [`run_scene`] with explicit settings (e.g. Rapier's own rotation rule).
-pub fn run_scene_with(scene: &Scene, spec: RunSpec, settings: DemSettings) -> Result<RunOutput, DemError> {
+pub fn run_scene_with(
+    scene: &Scene,
+    spec: RunSpec,
+    settings: DemSettings,
+) -> Result<RunOutput, DemError> {
     let settings = DemSettings {
         record_contacts: false,
         ..settings
     };
     let mut world = SceneWorld::new(scene, spec.dt, settings)?;
-    let mut snapshots = vec![world.snapshot()?];
+    // Snapshot 0 is the state as given (exact also in f32, whose Rapier state is rounded):
+    // the kernel's view of the scene before any step.
+    let initial = scene.simulation(spec.dt, crate::kernel::RotationRule::Richardson);
+    let mut snapshots = vec![crate::cli::snapshot(&initial)];
     let every = spec.snapshot_every.max(1);
     for n in 1..=spec.steps {
         world.step()?;

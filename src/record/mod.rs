@@ -56,3 +56,143 @@ impl Frame<'_> {
             .fold(0.0, f64::max)
     }
 }
+
+#[cfg(feature = "rerun")]
+pub mod rerun;
+
+impl SceneInfo {
+    /// Scene information of `bodies` (input order), with time step `dt` and a description.
+    pub fn from_bodies<'a>(
+        bodies: impl IntoIterator<Item = &'a crate::kernel::Body>,
+        dt: f64,
+        description: impl Into<String>,
+    ) -> Self {
+        let mut info = SceneInfo {
+            shapes: Vec::new(),
+            body_types: Vec::new(),
+            fixed: Vec::new(),
+            dt,
+            description: description.into(),
+        };
+        for b in bodies {
+            info.shapes.push(b.shape.clone());
+            info.body_types.push(b.body_type);
+            info.fixed.push(b.fixed);
+        }
+        info
+    }
+
+    /// Scene information of a validated scene, with a Markdown description of its parameters.
+    pub fn from_scene(scene: &crate::scene::Scene, dt: f64, title: &str) -> Self {
+        Self::from_bodies(&scene.bodies, dt, describe_scene(scene, dt, title))
+    }
+
+    /// Number of bodies.
+    pub fn len(&self) -> usize {
+        self.shapes.len()
+    }
+
+    /// Whether there is no body.
+    pub fn is_empty(&self) -> bool {
+        self.shapes.is_empty()
+    }
+}
+
+/// A Markdown description of a scene's parameters (the text document of a recording).
+pub fn describe_scene(scene: &crate::scene::Scene, dt: f64, title: &str) -> String {
+    use std::fmt::Write as _;
+    let s = &scene.style;
+    let c = scene.coeffs.get(1, 1);
+    let fixed = scene.bodies.iter().filter(|b| b.fixed).count();
+    let disks = scene.bodies.iter().filter(|b| b.shape.is_disk()).count();
+    let mut text = String::new();
+    let _ = writeln!(text, "# {title}\n");
+    let _ = writeln!(text, "| parameter | value |\n|---|---|");
+    let _ = writeln!(text, "| model | `{}` |", scene.model.name());
+    let _ = writeln!(
+        text,
+        "| bodies | {} ({} fixed, {} disks) |",
+        scene.bodies.len(),
+        fixed,
+        disks
+    );
+    let _ = writeln!(text, "| body types | {} |", scene.coeffs.num_types());
+    let _ = writeln!(text, "| dt | {dt} |");
+    let _ = writeln!(
+        text,
+        "| gravity | ({}, {}) |",
+        scene.gravity.x, scene.gravity.y
+    );
+    let _ = writeln!(text, "| c_n, c_t, mu | {}, {}, {} |", s.c_n, s.c_t, s.mu);
+    let _ = writeln!(text, "| delta_ua, cutoff | {}, {} |", s.delta_ua, s.cutoff);
+    let _ = writeln!(text, "| k_n, k_na (types 1-1) | {}, {} |", c.k_n, c.k_na);
+    text
+}
+
+/// Owned, reusable storage for one [`Frame`]: fill it from a kernel [`Simulation`] (or any
+/// source of [`BodyState`]s) without allocating once its buffers have grown.
+#[derive(Debug, Clone, Default)]
+pub struct FrameBuffer {
+    /// Step number.
+    pub step: u64,
+    /// Simulated time.
+    pub time: f64,
+    /// Body states, input order.
+    pub bodies: Vec<BodyState>,
+    /// Interactions of the last force evaluation.
+    pub contacts: Vec<ContactRecord>,
+    /// Translational kinetic energy.
+    pub kinetic_translational: f64,
+    /// Rotational kinetic energy.
+    pub kinetic_rotational: f64,
+    /// Pair potential energy.
+    pub pair_energy: f64,
+}
+
+impl FrameBuffer {
+    /// Copies the current state of a kernel simulation (contacts only if
+    /// `sim.field.record_contacts` is on).
+    pub fn fill_from_simulation(&mut self, sim: &crate::kernel::Simulation) {
+        self.step = sim.step_count();
+        self.time = sim.time();
+        self.bodies.clear();
+        self.bodies
+            .extend((0..sim.bodies.len()).map(|k| sim.state(k)));
+        self.contacts.clear();
+        self.contacts.extend_from_slice(&sim.pair_forces().contacts);
+        let (t, r) = sim.kinetic_energy_parts();
+        self.kinetic_translational = t;
+        self.kinetic_rotational = r;
+        self.pair_energy = sim.pair_energy();
+    }
+
+    /// Sets the kinetic energies from masses and moments of inertia (non-fixed bodies only),
+    /// for sources that do not compute them.
+    pub fn compute_kinetic<'a>(
+        &mut self,
+        bodies: impl IntoIterator<Item = &'a crate::kernel::Body>,
+    ) {
+        let (mut t, mut r) = (0.0, 0.0);
+        for (b, s) in bodies.into_iter().zip(&self.bodies) {
+            if !b.fixed {
+                t += 0.5 * b.mass * s.velocity.norm_squared();
+                r += 0.5 * b.izz * s.omega * s.omega;
+            }
+        }
+        self.kinetic_translational = t;
+        self.kinetic_rotational = r;
+    }
+
+    /// The frame view of this buffer.
+    pub fn frame(&self) -> Frame<'_> {
+        Frame {
+            step: self.step,
+            time: self.time,
+            bodies: &self.bodies,
+            contacts: &self.contacts,
+            kinetic_translational: self.kinetic_translational,
+            kinetic_rotational: self.kinetic_rotational,
+            pair_energy: self.pair_energy,
+        }
+    }
+}
