@@ -285,11 +285,13 @@ impl ForceField {
             twists,
         };
         let (results, chunks) = (&mut self.results, &mut self.chunks[..nchunks]);
-        let mut sequential = true;
+        #[cfg(not(feature = "parallel"))]
+        let sequential = true;
         #[cfg(feature = "parallel")]
-        if let Some(pool) = self.pool.as_ref().filter(|_| self.threads > 1 && nchunks > 1) {
+        let sequential = self.pool.is_none() || self.threads <= 1 || nchunks <= 1;
+        #[cfg(feature = "parallel")]
+        if let Some(pool) = self.pool.as_ref().filter(|_| !sequential) {
             use rayon::prelude::*;
-            sequential = false;
             pool.install(|| {
                 results
                     .par_chunks_mut(CHUNK)

@@ -235,13 +235,8 @@ impl Simulation {
                 RotationRule::Linearized => linearized(u_old, tw.omega * dt),
             };
             self.rotor[k] = u;
-            // rot = (cos φ, sin φ) from the half-angle rotor.
-            self.poses[k].rot = Vector2::new(u.x * u.x - u.y * u.y, 2.0 * u.x * u.y);
-            // Unwrap φ against its previous value.
-            let wrapped = 2.0 * u.y.atan2(u.x);
-            let prev = self.phi[k];
-            let turns = ((prev - wrapped) / std::f64::consts::TAU).round();
-            self.phi[k] = wrapped + turns * std::f64::consts::TAU;
+            self.poses[k].rot = rot_of_rotor(u);
+            self.phi[k] = unwrap_angle(self.phi[k], 2.0 * u.y.atan2(u.x));
         }
         for k in 0..self.bodies.len() {
             self.prev_nc[k] = self.nc_loads(k);
@@ -284,6 +279,7 @@ fn perp(u: Vector2<f64>) -> Vector2<f64> {
 }
 
 /// Richardson update of the half-angle rotor with a = ω·dt/2 (design note §4.2).
+#[inline]
 pub fn richardson(u: Vector2<f64>, a: f64) -> Vector2<f64> {
     let full = normalize(u + perp(u) * a);
     let mut half = normalize(u + perp(u) * (0.5 * a));
@@ -296,4 +292,24 @@ pub fn linearized(u: Vector2<f64>, w_dt: f64) -> Vector2<f64> {
     let half = 0.5 * w_dt.atan();
     let (s, c) = half.sin_cos();
     Vector2::new(c * u.x - s * u.y, s * u.x + c * u.y)
+}
+
+/// (cos φ, sin φ) of a half-angle rotor (cos φ/2, sin φ/2).
+#[inline]
+pub fn rot_of_rotor(u: Vector2<f64>) -> Vector2<f64> {
+    Vector2::new(u.x * u.x - u.y * u.y, 2.0 * u.x * u.y)
+}
+
+/// The half-angle rotor (cos φ/2, sin φ/2) of angle φ.
+#[inline]
+pub fn half_rotor(phi: f64) -> Vector2<f64> {
+    let (s, c) = (0.5 * phi).sin_cos();
+    Vector2::new(c, s)
+}
+
+/// Re-wraps the angle `wrapped` onto the branch nearest `prev` (continuous angles).
+#[inline]
+pub fn unwrap_angle(prev: f64, wrapped: f64) -> f64 {
+    let turns = ((prev - wrapped) / std::f64::consts::TAU).round();
+    wrapped + turns * std::f64::consts::TAU
 }

@@ -2,7 +2,6 @@
 #![cfg_attr(not(any(feature = "f64", feature = "f32")), allow(dead_code))]
 
 use crate::kernel::{BodyError, ParamError, ShapeError};
-use nalgebra::Vector2;
 
 /// Why the stage refused a request or could not step. Handles are given as raw
 /// `(index, generation)` parts, the same for both precisions.
@@ -127,38 +126,7 @@ impl DemEnergies {
     }
 }
 
-/// Re-wraps `wrapped` to the branch nearest `prev` (continuous angles).
-pub(crate) fn unwrap_angle(prev: f64, wrapped: f64) -> f64 {
-    let turns = ((prev - wrapped) / std::f64::consts::TAU).round();
-    wrapped + turns * std::f64::consts::TAU
-}
-
-#[inline]
-fn normalize(u: Vector2<f64>) -> Vector2<f64> {
-    u * (1.0 / u.norm_squared().sqrt())
-}
-
-#[inline]
-fn perp(u: Vector2<f64>) -> Vector2<f64> {
-    Vector2::new(-u.y, u.x)
-}
-
-/// LAMMPS's Richardson update of a 2D half-angle rotor with a = ω·dt/2 (the same operations
-/// as the kernel's `RotationRule::Richardson`).
-pub(crate) fn richardson_step(u: Vector2<f64>, a: f64) -> Vector2<f64> {
-    let full = normalize(u + perp(u) * a);
-    let mut half = normalize(u + perp(u) * (0.5 * a));
-    half = normalize(half + perp(half) * (0.5 * a));
-    normalize(half * 2.0 - full)
-}
-
-/// (cos φ, sin φ) of a half-angle rotor (cos φ/2, sin φ/2).
-pub(crate) fn rot_of_rotor(u: Vector2<f64>) -> Vector2<f64> {
-    Vector2::new(u.x * u.x - u.y * u.y, 2.0 * u.x * u.y)
-}
-
-/// The half-angle rotor of angle φ.
-pub(crate) fn half_rotor(phi: f64) -> Vector2<f64> {
-    let (s, c) = (0.5 * phi).sin_cos();
-    Vector2::new(c, s)
-}
+// The rotation rules are the kernel's own, so both engines turn bodies identically.
+pub(crate) use crate::kernel::integrate::{
+    half_rotor, richardson as richardson_step, rot_of_rotor, unwrap_angle,
+};
