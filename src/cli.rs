@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::kernel::{RotationRule, Simulation};
+use crate::kernel::{Model, RotationRule, Simulation};
 use crate::scene::{Scene, SceneError};
 
 /// Which integrator a run uses.
@@ -78,6 +78,12 @@ pub struct Snapshot {
     pub pe: f64,
     /// Kinetic energy of the non-fixed bodies.
     pub ke: f64,
+    /// Work of the j_a excess (corrected law only; absent for `lammps-2025`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub w_ja: Option<f64>,
+    /// Work of damping and friction (corrected law only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub w_diss: Option<f64>,
     /// Bodies, input order.
     pub bodies: Vec<BodySnapshot>,
 }
@@ -149,6 +155,8 @@ pub fn snapshot(sim: &Simulation) -> Snapshot {
         time: sim.time(),
         pe: sim.pair_energy(),
         ke: sim.kinetic_energy(),
+        w_ja: (sim.field.model == Model::Fraige).then(|| sim.work_ja()),
+        w_diss: (sim.field.model == Model::Fraige).then(|| sim.work_diss()),
         bodies: sim
             .states()
             .iter()

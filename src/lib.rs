@@ -15,5 +15,5 @@ pub mod rapier;
 
 // The README's code blocks are compiled and run as doc tests.
 #[doc = include_str!("../README.md")]
-#[cfg(doctest)]
+#[cfg(all(doctest, feature = "f64"))]
 pub struct ReadmeDoctests;

@@ -31,6 +31,53 @@ pub struct Forces {
     pub diss_torque: Vec<f64>,
 }
 
+/// Work of the non-conservative forces of the corrected law, integrated as LAMMPS does:
+/// w += ½·dt·(F(n) + F(n+1))·v(n+½) (torques with ω), so that KE + PE − w_ja − w_diss is
+/// conserved. Feed it every force evaluation after the first with the half-step velocities
+/// the evaluation used.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WorkTally {
+    /// Work of the j_a excess of the cohesive force.
+    pub w_ja: f64,
+    /// Work of damping and friction.
+    pub w_diss: f64,
+    prev: Vec<[f64; 6]>,
+}
+
+impl WorkTally {
+    /// Remembers the non-conservative loads of an evaluation without adding work (the start).
+    pub fn start(&mut self, forces: &Forces) {
+        self.prev.clear();
+        self.prev.extend((0..forces.force.len()).map(|k| nc_loads(forces, k)));
+    }
+
+    /// Adds the work over one step of `dt` ending at the evaluation `forces`, made with the
+    /// half-step velocities `twists`; bodies for which `mobile(k)` is false do no work.
+    pub fn advance(&mut self, forces: &Forces, twists: &[Twist], dt: f64, mobile: impl Fn(usize) -> bool) {
+        let n = forces.force.len();
+        self.prev.resize(n, [0.0; 6]);
+        for k in 0..n.min(twists.len()) {
+            let now = nc_loads(forces, k);
+            if mobile(k) {
+                let (b, t) = (self.prev[k], &twists[k]);
+                let rate = |o: usize| {
+                    (b[o] + now[o]) * t.velocity.x + (b[o + 1] + now[o + 1]) * t.velocity.y + (b[o + 2] + now[o + 2]) * t.omega
+                };
+                self.w_ja += 0.5 * dt * rate(0);
+                self.w_diss += 0.5 * dt * rate(3);
+            }
+            self.prev[k] = now;
+        }
+    }
+}
+
+fn nc_loads(f: &Forces, k: usize) -> [f64; 6] {
+    match (f.ja_force.get(k), f.diss_force.get(k)) {
+        (Some(ja), Some(d)) => [ja.x, ja.y, f.ja_torque[k], d.x, d.y, f.diss_torque[k]],
+        _ => [0.0; 6],
+    }
+}
+
 /// The force stage of the kernel: static body data in flat arrays, a Verlet list and the
 /// scratch of the pair loop, all reused from one evaluation to the next.
 ///

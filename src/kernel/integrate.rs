@@ -3,7 +3,7 @@
 use nalgebra::Vector2;
 
 use super::body::{Body, BodyState, Pose, Twist};
-use super::forces::{ForceField, Forces};
+use super::forces::{ForceField, Forces, WorkTally};
 
 /// How orientations advance each step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -45,9 +45,7 @@ pub struct Simulation {
     torque: Vec<f64>,
     energy: f64,
     /// Work of the j_a excess and of damping + friction, integrated as LAMMPS does.
-    work_ja: f64,
-    work_diss: f64,
-    prev_nc: Vec<[f64; 6]>,
+    work: WorkTally,
 }
 
 impl Simulation {
@@ -94,9 +92,7 @@ impl Simulation {
             force: vec![Vector2::zeros(); n],
             torque: vec![0.0; n],
             energy: 0.0,
-            work_ja: 0.0,
-            work_diss: 0.0,
-            prev_nc: vec![[0.0; 6]; n],
+            work: WorkTally::default(),
             bodies,
         };
         // LAMMPS stores L and derives ω = L/I, also for the first force evaluation.
@@ -105,38 +101,24 @@ impl Simulation {
         }
         sim.field.history_dt = 0.0;
         sim.compute_forces();
+        sim.work.start(sim.field.forces());
         sim.field.history_dt = dt;
         sim
     }
 
     /// Work done by the j_a excess of the cohesive force (corrected law), ½·dt·(F(n)+F(n+1))·v(n+½).
     pub fn work_ja(&self) -> f64 {
-        self.work_ja
+        self.work.w_ja
     }
 
     /// Work done by damping and friction (corrected law), integrated likewise.
     pub fn work_diss(&self) -> f64 {
-        self.work_diss
+        self.work.w_diss
     }
 
     /// KE + PE − w_ja − w_diss: conserved by the corrected law up to O(dt²).
     pub fn conserved_energy(&self) -> f64 {
-        self.kinetic_energy() + self.energy - self.work_ja - self.work_diss
-    }
-
-    fn nc_loads(&self, k: usize) -> [f64; 6] {
-        let f = self.field.forces();
-        if f.ja_force.len() <= k {
-            return [0.0; 6];
-        }
-        [
-            f.ja_force[k].x,
-            f.ja_force[k].y,
-            f.ja_torque[k],
-            f.diss_force[k].x,
-            f.diss_force[k].y,
-            f.diss_torque[k],
-        ]
+        self.kinetic_energy() + self.energy - self.work.w_ja - self.work.w_diss
     }
 
     /// Steps taken so far.
@@ -238,26 +220,17 @@ impl Simulation {
             self.poses[k].rot = rot_of_rotor(u);
             self.phi[k] = unwrap_angle(self.phi[k], 2.0 * u.y.atan2(u.x));
         }
-        for k in 0..self.bodies.len() {
-            self.prev_nc[k] = self.nc_loads(k);
-        }
         self.field.history_dt = dt;
         self.compute_forces();
+        // Work tallies with the half-step velocities, as LAMMPS's fix does.
+        let bodies = &self.bodies;
+        self.work
+            .advance(self.field.forces(), &self.twists, dt, |k| !bodies[k].fixed);
         for k in 0..self.bodies.len() {
             let b = &self.bodies[k];
             if b.fixed {
                 continue;
             }
-            // Work tallies with the half-step velocities, as LAMMPS's fix does.
-            let (now, before) = (self.nc_loads(k), self.prev_nc[k]);
-            let tw = &self.twists[k];
-            let rate = |o: usize| {
-                (before[o] + now[o]) * tw.velocity.x
-                    + (before[o + 1] + now[o + 1]) * tw.velocity.y
-                    + (before[o + 2] + now[o + 2]) * tw.omega
-            };
-            self.work_ja += dtf * rate(0);
-            self.work_diss += dtf * rate(3);
             let tw = &mut self.twists[k];
             tw.velocity += self.force[k] * (dtf / b.mass);
             self.angmom[k] += dtf * self.torque[k];

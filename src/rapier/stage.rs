@@ -20,6 +20,7 @@ use rapier::pipeline::{
 
 use crate::cli::{BodySnapshot, RunOutput, Snapshot};
 use crate::kernel::{
+    WorkTally,
     Body, BodyState, CoeffTable, ContactKind, ForceField, FrictionHistory, Model, PairCoeff,
     PairStyle, Pose, RoundedPolygon, Twist,
 };
@@ -345,6 +346,8 @@ pub struct DemStage {
     /// Time since the last evaluation, by which friction-history springs advance at the next.
     pending_dt: f64,
     steps: u64,
+    /// Work of the corrected law's non-conservative forces (w_ja, w_diss).
+    work: WorkTally,
 }
 
 impl DemStage {
@@ -364,6 +367,13 @@ impl DemStage {
             CoeffTable::new(1, coeff),
             DemSettings::default(),
         ))
+    }
+
+    /// Work done since the first step by the j_a excess of the cohesive force and by damping
+    /// and friction (corrected law; zero for `lammps-2025`): KE + PE − w_ja − w_diss is
+    /// conserved.
+    pub fn work(&self) -> (f64, f64) {
+        (self.work.w_ja, self.work.w_diss)
     }
 
     /// The force law.
@@ -394,6 +404,7 @@ impl DemStage {
             fresh: false,
             pending_dt: 0.0,
             steps: 0,
+            work: WorkTally::default(),
         }
     }
 
@@ -718,6 +729,15 @@ impl DemStage {
         if let Some(field) = self.field.as_mut() {
             field.history_dt = self.pending_dt;
             field.compute(&self.poses, &self.twists);
+            // Rapier's velocities are the half-step ones, v(n−½), as the tallies need.
+            if self.pending_dt > 0.0 {
+                let entries = &self.entries;
+                self.work.advance(field.forces(), &self.twists, self.pending_dt, |k| {
+                    entries.get(k).is_some_and(|e| e.dynamic)
+                });
+            } else {
+                self.work.start(field.forces());
+            }
         }
         self.pending_dt = 0.0;
         self.evaluated = true;
@@ -1136,6 +1156,8 @@ impl SceneWorld {
             time: step as f64 * to64(self.params.dt),
             pe: self.stage.pair_energy(),
             ke,
+            w_ja: (self.stage.model == Model::Fraige).then(|| self.stage.work.w_ja),
+            w_diss: (self.stage.model == Model::Fraige).then(|| self.stage.work.w_diss),
             bodies: states
                 .iter()
                 .map(|s| BodySnapshot {
