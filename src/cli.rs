@@ -234,3 +234,127 @@ pub fn record(path: &str, engine: Engine, out: &str, every: Option<u64>) -> Resu
         Err(e) => Err(CliError::Record(e)),
     }
 }
+
+/// Peak resident memory of this process in bytes (Linux `VmHWM`), if known.
+pub fn peak_memory_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// `rapier-dem bench SCENE.json --engine kernel|rapier|rapier-f32 [--threads N] [--steps S]`:
+/// runs the scene and prints body-steps per second, pair evaluations per second, the split
+/// of the time (force stage vs Rapier's step) and peak memory.
+pub fn bench(path: &str, engine: Engine, steps: Option<u64>, threads: usize) -> Result<String, CliError> {
+    use std::time::{Duration, Instant};
+    let scene = Scene::from_path(path)?;
+    let spec = scene.run_spec(path).or_else(|e| match steps {
+        // `--steps` stands in for the scene's run keys; dt falls back to 1e-3.
+        Some(s) => Ok(crate::scene::RunSpec {
+            steps: s,
+            dt: scene_dt(&scene).unwrap_or(1e-3),
+            snapshot_every: s.max(1),
+        }),
+        None => Err(e),
+    })?;
+    let steps = steps.unwrap_or(spec.steps).max(1);
+    let n = scene.bodies.len();
+    let mem_before = peak_memory_bytes().unwrap_or(0);
+    let mut pair_evals = 0u64;
+    let mut split: Option<[Duration; 3]> = None;
+    let start = Instant::now();
+    let elapsed = match engine {
+        Engine::Kernel => {
+            let mut sim = scene.simulation(spec.dt, RotationRule::Richardson);
+            sim.field.set_threads(threads);
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                sim.step();
+                pair_evals += sim.field.neighbors().pairs().len() as u64;
+            }
+            t0.elapsed()
+        }
+        #[cfg(feature = "f64")]
+        Engine::Rapier => {
+            let settings = crate::rapier::DemSettings { threads, ..Default::default() };
+            let mut world = crate::rapier::f64::SceneWorld::new(&scene, spec.dt, settings).map_err(|e| rapier_error(path, e))?;
+            let mut parts = [Duration::ZERO; 3];
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                let t = world.step_timed().map_err(|e| rapier_error(path, e))?;
+                for k in 0..3 {
+                    parts[k] += t[k];
+                }
+                pair_evals += world.stage.candidate_pairs().len() as u64;
+            }
+            split = Some(parts);
+            t0.elapsed()
+        }
+        #[cfg(feature = "f32")]
+        Engine::RapierF32 => {
+            let settings = crate::rapier::DemSettings { threads, ..Default::default() };
+            let mut world = crate::rapier::f32::SceneWorld::new(&scene, spec.dt, settings).map_err(|e| rapier_error(path, e))?;
+            let mut parts = [Duration::ZERO; 3];
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                let t = world.step_timed().map_err(|e| rapier_error(path, e))?;
+                for k in 0..3 {
+                    parts[k] += t[k];
+                }
+                pair_evals += world.stage.candidate_pairs().len() as u64;
+            }
+            split = Some(parts);
+            t0.elapsed()
+        }
+        #[allow(unreachable_patterns)]
+        _ => return Err(CliError::EngineUnavailable("this engine (build with features f64/f32)")),
+    };
+    let _ = start;
+    let secs = elapsed.as_secs_f64().max(1e-12);
+    let peak = peak_memory_bytes();
+    let mut out = String::new();
+    use std::fmt::Write;
+    let name = match engine {
+        Engine::Kernel => "kernel",
+        Engine::Rapier => "rapier",
+        Engine::RapierF32 => "rapier-f32",
+    };
+    let _ = writeln!(out, "scene: {path} ({n} bodies, model {})", scene.model.name());
+    let _ = writeln!(out, "engine: {name}, threads: {}, steps: {steps}, dt: {}", threads.max(1), spec.dt);
+    let _ = writeln!(out, "time: {secs:.3} s ({:.3} us/step)", 1e6 * secs / steps as f64);
+    let _ = writeln!(out, "body-steps/s: {:.4e}", (n as u64 * steps) as f64 / secs);
+    let _ = writeln!(out, "pair evaluations/s: {:.4e}", pair_evals as f64 / secs);
+    if let Some([f, r, o]) = split {
+        let per = |d: Duration| 1e3 * d.as_secs_f64() / steps as f64;
+        let _ = writeln!(
+            out,
+            "split: force stage {:.4} ms/step, Rapier step {:.4} ms/step, rotation update {:.4} ms/step",
+            per(f),
+            per(r),
+            per(o)
+        );
+    }
+    if let Some(p) = peak {
+        let _ = writeln!(
+            out,
+            "peak memory: {:.1} MB ({:.0} bytes/body above the start)",
+            p as f64 / 1e6,
+            p.saturating_sub(mem_before) as f64 / n.max(1) as f64
+        );
+    }
+    Ok(out.trim_end().to_string())
+}
+
+fn scene_dt(scene: &Scene) -> Option<f64> {
+    scene.run_spec("").ok().map(|s| s.dt)
+}
+
+#[cfg(any(feature = "f64", feature = "f32"))]
+fn rapier_error(path: &str, e: crate::rapier::DemError) -> CliError {
+    CliError::Scene(SceneError::Invalid {
+        file: path.to_string(),
+        path: "bodies".into(),
+        message: e.to_string(),
+    })
+}

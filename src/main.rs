@@ -48,6 +48,20 @@ enum Command {
         #[arg(long, value_enum, default_value = "kernel")]
         engine: EngineArg,
     },
+    /// Time a run: body-steps/s, pair evaluations/s, the time split and peak memory.
+    Bench {
+        /// Scene file.
+        scene: String,
+        /// Integrator.
+        #[arg(long, value_enum, default_value = "kernel")]
+        engine: EngineArg,
+        /// Threads of the kernel's pair loop (feature `parallel`).
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Steps to run (default: the scene's `steps`).
+        #[arg(long)]
+        steps: Option<u64>,
+    },
     /// Integrate the scene as `run` does and write a Rerun recording (.rrd).
     #[cfg(feature = "rerun")]
     Record {
@@ -71,6 +85,12 @@ fn main() -> ExitCode {
     let result = match args.command {
         Command::Forces { scene } => cli::forces(&scene),
         Command::Run { scene, engine } => cli::run(&scene, engine.into()),
+        Command::Bench {
+            scene,
+            engine,
+            threads,
+            steps,
+        } => cli::bench(&scene, engine.into(), steps, threads),
         #[cfg(feature = "rerun")]
         Command::Record {
             scene,

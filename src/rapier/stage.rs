@@ -1106,6 +1106,37 @@ impl SceneWorld {
     }
 
     /// One step.
+    /// One step like [`Self::step`], timing its three parts: the DEM force stage, Rapier's
+    /// `PhysicsPipeline::step`, and the rotation update (for `rapier-dem bench`).
+    pub fn step_timed(
+        &mut self,
+    ) -> Result<[std::time::Duration; 3], DemError> {
+        let t0 = std::time::Instant::now();
+        self.stage.prepare_step(&mut self.bodies, self.gravity)?;
+        let t1 = std::time::Instant::now();
+        let hooks = self.stage.hooks();
+        self.pipeline.step(
+            self.gravity,
+            &self.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &hooks,
+            &(),
+        );
+        let t2 = std::time::Instant::now();
+        self.stage.finish_step(&mut self.bodies, self.params.dt)?;
+        let t3 = std::time::Instant::now();
+        Ok([t1 - t0, t2 - t1, t3 - t2])
+    }
+
+    /// One DEM step through Rapier (force stage, pipeline step, rotation update).
     pub fn step(&mut self) -> Result<(), DemError> {
         self.stage.step(
             &mut self.pipeline,
