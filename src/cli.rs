@@ -171,7 +171,13 @@ pub fn snapshot(sim: &Simulation) -> Snapshot {
 }
 
 /// Runs a kernel simulation and collects the snapshots of the `run` contract.
-pub fn run_kernel(scene: &Scene, steps: u64, dt: f64, every: u64, rotation: RotationRule) -> RunOutput {
+pub fn run_kernel(
+    scene: &Scene,
+    steps: u64,
+    dt: f64,
+    every: u64,
+    rotation: RotationRule,
+) -> RunOutput {
     let mut sim = scene.simulation(dt, rotation);
     let mut snapshots = vec![snapshot(&sim)];
     for n in 1..=steps {
@@ -188,30 +194,57 @@ pub fn run(path: &str, engine: Engine) -> Result<String, CliError> {
     let scene = Scene::from_path(path)?;
     let spec = scene.run_spec(path)?;
     let out = match engine {
-        Engine::Kernel => run_kernel(&scene, spec.steps, spec.dt, spec.snapshot_every, RotationRule::Richardson),
+        Engine::Kernel => run_kernel(
+            &scene,
+            spec.steps,
+            spec.dt,
+            spec.snapshot_every,
+            RotationRule::Richardson,
+        ),
         #[cfg(feature = "f64")]
-        Engine::Rapier => crate::rapier::f64::run_scene(&scene, spec).map_err(|e| SceneError::Invalid {
-            file: path.to_string(),
-            path: "bodies".into(),
-            message: e.to_string(),
-        })?,
+        Engine::Rapier => {
+            crate::rapier::f64::run_scene(&scene, spec).map_err(|e| SceneError::Invalid {
+                file: path.to_string(),
+                path: "bodies".into(),
+                message: e.to_string(),
+            })?
+        }
         #[cfg(not(feature = "f64"))]
-        Engine::Rapier => return Err(CliError::EngineUnavailable("rapier (build with feature f64)")),
+        Engine::Rapier => {
+            return Err(CliError::EngineUnavailable(
+                "rapier (build with feature f64)",
+            ))
+        }
         #[cfg(feature = "f32")]
-        Engine::RapierF32 => crate::rapier::f32::run_scene(&scene, spec).map_err(|e| SceneError::Invalid {
-            file: path.to_string(),
-            path: "bodies".into(),
-            message: e.to_string(),
-        })?,
+        Engine::RapierF32 => {
+            crate::rapier::f32::run_scene(&scene, spec).map_err(|e| SceneError::Invalid {
+                file: path.to_string(),
+                path: "bodies".into(),
+                message: e.to_string(),
+            })?
+        }
         #[cfg(not(feature = "f32"))]
-        Engine::RapierF32 => return Err(CliError::EngineUnavailable("rapier-f32 (build with feature f32)")),
+        Engine::RapierF32 => {
+            return Err(CliError::EngineUnavailable(
+                "rapier-f32 (build with feature f32)",
+            ))
+        }
     };
     check_finite(
         "run",
         out.snapshots.iter().flat_map(|s| {
-            [s.pe, s.ke].into_iter().chain(s.bodies.iter().flat_map(|b| {
-                [b.center[0], b.center[1], b.theta, b.velocity[0], b.velocity[1], b.omega]
-            }))
+            [s.pe, s.ke]
+                .into_iter()
+                .chain(s.bodies.iter().flat_map(|b| {
+                    [
+                        b.center[0],
+                        b.center[1],
+                        b.theta,
+                        b.velocity[0],
+                        b.velocity[1],
+                        b.omega,
+                    ]
+                }))
         }),
     )?;
     Ok(serde_json::to_string(&out).expect("plain data serialises"))
@@ -221,7 +254,12 @@ pub fn run(path: &str, engine: Engine) -> Result<String, CliError> {
 /// runs as `run` does, writes the recording and returns a one-line JSON summary
 /// (`{"path", "frames", "last_step", "bytes", "log_seconds"}`).
 #[cfg(feature = "rerun")]
-pub fn record(path: &str, engine: Engine, out: &str, every: Option<u64>) -> Result<String, CliError> {
+pub fn record(
+    path: &str,
+    engine: Engine,
+    out: &str,
+    every: Option<u64>,
+) -> Result<String, CliError> {
     use crate::record::rerun::{record_scene_file, RecordError, RecordRun};
     let run = RecordRun {
         engine,
@@ -246,7 +284,12 @@ pub fn peak_memory_bytes() -> Option<u64> {
 /// `rapier-dem bench SCENE.json --engine kernel|rapier|rapier-f32 [--threads N] [--steps S]`:
 /// runs the scene and prints body-steps per second, pair evaluations per second, the split
 /// of the time (force stage vs Rapier's step) and peak memory.
-pub fn bench(path: &str, engine: Engine, steps: Option<u64>, threads: usize) -> Result<String, CliError> {
+pub fn bench(
+    path: &str,
+    engine: Engine,
+    steps: Option<u64>,
+    threads: usize,
+) -> Result<String, CliError> {
     use std::time::{Duration, Instant};
     let scene = Scene::from_path(path)?;
     let spec = scene.run_spec(path).or_else(|e| match steps {
@@ -277,8 +320,12 @@ pub fn bench(path: &str, engine: Engine, steps: Option<u64>, threads: usize) -> 
         }
         #[cfg(feature = "f64")]
         Engine::Rapier => {
-            let settings = crate::rapier::DemSettings { threads, ..Default::default() };
-            let mut world = crate::rapier::f64::SceneWorld::new(&scene, spec.dt, settings).map_err(|e| rapier_error(path, e))?;
+            let settings = crate::rapier::DemSettings {
+                threads,
+                ..Default::default()
+            };
+            let mut world = crate::rapier::f64::SceneWorld::new(&scene, spec.dt, settings)
+                .map_err(|e| rapier_error(path, e))?;
             let mut parts = [Duration::ZERO; 3];
             let t0 = Instant::now();
             for _ in 0..steps {
@@ -293,8 +340,12 @@ pub fn bench(path: &str, engine: Engine, steps: Option<u64>, threads: usize) -> 
         }
         #[cfg(feature = "f32")]
         Engine::RapierF32 => {
-            let settings = crate::rapier::DemSettings { threads, ..Default::default() };
-            let mut world = crate::rapier::f32::SceneWorld::new(&scene, spec.dt, settings).map_err(|e| rapier_error(path, e))?;
+            let settings = crate::rapier::DemSettings {
+                threads,
+                ..Default::default()
+            };
+            let mut world = crate::rapier::f32::SceneWorld::new(&scene, spec.dt, settings)
+                .map_err(|e| rapier_error(path, e))?;
             let mut parts = [Duration::ZERO; 3];
             let t0 = Instant::now();
             for _ in 0..steps {
@@ -308,7 +359,11 @@ pub fn bench(path: &str, engine: Engine, steps: Option<u64>, threads: usize) -> 
             t0.elapsed()
         }
         #[allow(unreachable_patterns)]
-        _ => return Err(CliError::EngineUnavailable("this engine (build with features f64/f32)")),
+        _ => {
+            return Err(CliError::EngineUnavailable(
+                "this engine (build with features f64/f32)",
+            ))
+        }
     };
     let _ = start;
     let secs = elapsed.as_secs_f64().max(1e-12);
@@ -320,10 +375,27 @@ pub fn bench(path: &str, engine: Engine, steps: Option<u64>, threads: usize) -> 
         Engine::Rapier => "rapier",
         Engine::RapierF32 => "rapier-f32",
     };
-    let _ = writeln!(out, "scene: {path} ({n} bodies, model {})", scene.model.name());
-    let _ = writeln!(out, "engine: {name}, threads: {}, steps: {steps}, dt: {}", threads.max(1), spec.dt);
-    let _ = writeln!(out, "time: {secs:.3} s ({:.3} us/step)", 1e6 * secs / steps as f64);
-    let _ = writeln!(out, "body-steps/s: {:.4e}", (n as u64 * steps) as f64 / secs);
+    let _ = writeln!(
+        out,
+        "scene: {path} ({n} bodies, model {})",
+        scene.model.name()
+    );
+    let _ = writeln!(
+        out,
+        "engine: {name}, threads: {}, steps: {steps}, dt: {}",
+        threads.max(1),
+        spec.dt
+    );
+    let _ = writeln!(
+        out,
+        "time: {secs:.3} s ({:.3} us/step)",
+        1e6 * secs / steps as f64
+    );
+    let _ = writeln!(
+        out,
+        "body-steps/s: {:.4e}",
+        (n as u64 * steps) as f64 / secs
+    );
     let _ = writeln!(out, "pair evaluations/s: {:.4e}", pair_evals as f64 / secs);
     if let Some([f, r, o]) = split {
         let per = |d: Duration| 1e3 * d.as_secs_f64() / steps as f64;

@@ -6,12 +6,12 @@
 //! ([`scene`]) shared by the CLI, the tests and the LAMMPS oracle.
 #![warn(missing_docs)]
 
-pub mod kernel;
-pub mod record;
 pub mod cli;
+pub mod kernel;
+pub mod rapier;
+pub mod record;
 pub mod scene;
 pub mod validation;
-pub mod rapier;
 
 // The README's code blocks are compiled and run as doc tests.
 #[doc = include_str!("../README.md")]

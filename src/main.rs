@@ -6,7 +6,11 @@ use clap::{Parser, Subcommand, ValueEnum};
 use rapier_dem::cli;
 
 #[derive(Parser)]
-#[command(name = "rapier-dem", version, about = "DEM rounded polygons: LAMMPS-exact kernel and Rapier plugin")]
+#[command(
+    name = "rapier-dem",
+    version,
+    about = "DEM rounded polygons: LAMMPS-exact kernel and Rapier plugin"
+)]
 struct Args {
     #[command(subcommand)]
     command: Command,

@@ -7,8 +7,8 @@ use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
 use crate::kernel::{
-    Body, BodyState, CoeffTable, ForceField, FrictionHistory, Model, PairCoeff, PairStyle, RoundedPolygon,
-    RotationRule, Simulation,
+    Body, BodyState, CoeffTable, ForceField, FrictionHistory, Model, PairCoeff, PairStyle,
+    RotationRule, RoundedPolygon, Simulation,
 };
 
 /// What is wrong with a scene, and where.
@@ -240,8 +240,8 @@ impl Scene {
             path: path.to_string(),
             message,
         };
-        let value: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| parse("document", format!("malformed JSON: {e}")))?;
+        let value: serde_json::Value = serde_json::from_str(text)
+            .map_err(|e| parse("document", format!("malformed JSON: {e}")))?;
         if !value.is_object() {
             return Err(parse("document", "a scene must be a JSON object".into()));
         }
@@ -262,7 +262,10 @@ impl Scene {
         let model = match raw.model.as_deref() {
             None => Model::default(),
             Some(name) => Model::from_name(name).ok_or_else(|| {
-                cx.invalid("model", format!("unknown model {name:?} (known: \"fraige\", \"lammps-2025\")"))
+                cx.invalid(
+                    "model",
+                    format!("unknown model {name:?} (known: \"fraige\", \"lammps-2025\")"),
+                )
             })?,
         };
         let p = &raw.params;
@@ -311,7 +314,10 @@ impl Scene {
             };
             let body_type = b.body_type.unwrap_or(1);
             if !(1..=u32::MAX as i64).contains(&body_type) {
-                return Err(cx.invalid(at("type"), format!("must be an integer >= 1, got {body_type}")));
+                return Err(cx.invalid(
+                    at("type"),
+                    format!("must be an integer >= 1, got {body_type}"),
+                ));
             }
             max_type = max_type.max(body_type);
             let fixed = b.fixed.unwrap_or(false);
@@ -347,19 +353,27 @@ impl Scene {
             }
         }
         if max_type > 4096 {
-            return Err(cx.invalid("type", format!("type {max_type} is too large (at most 4096 types)")));
+            return Err(cx.invalid(
+                "type",
+                format!("type {max_type} is too large (at most 4096 types)"),
+            ));
         }
         let mut history = match raw.history {
             None => None,
             Some(h) => {
                 if model != Model::Fraige {
-                    return Err(cx.invalid("history", "friction history needs \"model\": \"fraige\""));
+                    return Err(
+                        cx.invalid("history", "friction history needs \"model\": \"fraige\"")
+                    );
                 }
                 let k_t = match h.k_t {
                     Some(k) => Some(cx.at_least("history.k_t", k, 0.0, true)?),
                     None => None,
                 };
-                Some(FrictionHistory { k_t, per_type: vec![] })
+                Some(FrictionHistory {
+                    k_t,
+                    per_type: vec![],
+                })
             }
         };
         let mut coeffs = CoeffTable::new(max_type as usize, default);
@@ -372,10 +386,14 @@ impl Scene {
             if let Some(k_t) = e.k_t {
                 let path = format!("pair_coeff[{k}].k_t");
                 let k_t = cx.at_least(&path, k_t, 0.0, true)?;
-                let h = history
-                    .as_mut()
-                    .ok_or_else(|| cx.invalid(path, "k_t needs a top-level \"history\" (and \"model\": \"fraige\")"))?;
-                h.per_type.push(((e.types[0] as u32, e.types[1] as u32), k_t));
+                let h = history.as_mut().ok_or_else(|| {
+                    cx.invalid(
+                        path,
+                        "k_t needs a top-level \"history\" (and \"model\": \"fraige\")",
+                    )
+                })?;
+                h.per_type
+                    .push(((e.types[0] as u32, e.types[1] as u32), k_t));
             }
         }
         Ok(Scene {
@@ -401,7 +419,9 @@ impl Scene {
         if steps < 0 {
             return Err(cx.invalid("steps", format!("must be >= 0, got {steps}")));
         }
-        let dt = self.dt.ok_or_else(|| cx.invalid("dt", "missing: required to run"))?;
+        let dt = self
+            .dt
+            .ok_or_else(|| cx.invalid("dt", "missing: required to run"))?;
         let dt = cx.at_least("dt", dt, 0.0, true)?;
         let every = self
             .snapshot_every

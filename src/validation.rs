@@ -74,7 +74,13 @@ pub struct Impact {
     pub contact_time_closed_form: f64,
 }
 
-fn run_impact(bodies: Vec<Body>, states: Vec<BodyState>, st: PairStyle, k_n: f64, dt: f64) -> (f64, f64) {
+fn run_impact(
+    bodies: Vec<Body>,
+    states: Vec<BodyState>,
+    st: PairStyle,
+    k_n: f64,
+    dt: f64,
+) -> (f64, f64) {
     let mut sim = simulation(
         bodies,
         &states,
@@ -138,7 +144,11 @@ pub fn disk_impact(c_n: f64) -> Impact {
 pub fn square_impact(c_n: f64) -> Impact {
     let k_n = 1e4;
     let sq = || {
-        Body::new(RoundedPolygon::rectangle(1.0, 1.0, 0.05).expect("square"), 1.0).expect("body")
+        Body::new(
+            RoundedPolygon::rectangle(1.0, 1.0, 0.05).expect("square"),
+            1.0,
+        )
+        .expect("body")
     };
     let states = vec![
         BodyState {
@@ -152,7 +162,13 @@ pub fn square_impact(c_n: f64) -> Impact {
             ..Default::default()
         },
     ];
-    let (e, tc) = run_impact(vec![sq(), sq()], states, style(c_n, 0.0, 0.0, 0.0), k_n, 1e-5);
+    let (e, tc) = run_impact(
+        vec![sq(), sq()],
+        states,
+        style(c_n, 0.0, 0.0, 0.0),
+        k_n,
+        1e-5,
+    );
     let (e_th, tc_th) = damped_oscillator(2.0 * k_n, 2.0 * c_n, 0.5);
     Impact {
         c_n,
@@ -280,11 +296,18 @@ pub enum Slider {
 /// quarter settles, the acceleration is measured over the rest).
 pub fn incline(theta: f64, mu: f64, history: bool, slider: Slider, steps: usize) -> Incline {
     let k_n = 1e5;
-    let ramp = Body::new(RoundedPolygon::rectangle(40.0, 1.0, 0.05).expect("ramp"), 1.0)
-        .expect("body")
-        .fixed(true);
+    let ramp = Body::new(
+        RoundedPolygon::rectangle(40.0, 1.0, 0.05).expect("ramp"),
+        1.0,
+    )
+    .expect("body")
+    .fixed(true);
     let (shape, half, contacts) = match slider {
-        Slider::Square => (RoundedPolygon::rectangle(1.0, 1.0, 0.05).expect("square"), 0.55, 2.0),
+        Slider::Square => (
+            RoundedPolygon::rectangle(1.0, 1.0, 0.05).expect("square"),
+            0.55,
+            2.0,
+        ),
         Slider::Disk => (RoundedPolygon::disk(0.5).expect("disk"), 0.5, 1.0),
     };
     let block = Body::new(shape, 1.0).expect("body");
@@ -314,7 +337,11 @@ pub fn incline(theta: f64, mu: f64, history: bool, slider: Slider, steps: usize)
     let down = Vector2::new(-theta.cos(), -theta.sin());
     let sample = |sim: &Simulation| {
         let s = sim.state(1);
-        (sim.time(), (s.center - states[1].center).dot(&down), s.velocity.dot(&down))
+        (
+            sim.time(),
+            (s.center - states[1].center).dot(&down),
+            s.velocity.dot(&down),
+        )
     };
     let mut series = vec![sample(&sim)];
     let settle = steps / 4;
@@ -359,7 +386,11 @@ pub struct EnergyAudit {
 /// j_a = 2.5), no damping and no friction, for `steps` steps of `dt`.
 pub fn energy_audit_squares(dt: f64, steps: usize) -> EnergyAudit {
     let sq = || {
-        Body::new(RoundedPolygon::rectangle(1.0, 1.0, 0.05).expect("square"), 1.0).expect("body")
+        Body::new(
+            RoundedPolygon::rectangle(1.0, 1.0, 0.05).expect("square"),
+            1.0,
+        )
+        .expect("body")
     };
     let states = vec![
         BodyState {
@@ -384,7 +415,10 @@ pub fn energy_audit_squares(dt: f64, steps: usize) -> EnergyAudit {
         vec![sq(), sq()],
         &states,
         st,
-        PairCoeff { k_n: 1e3, k_na: 50.0 },
+        PairCoeff {
+            k_n: 1e3,
+            k_na: 50.0,
+        },
         false,
         dt,
         Vector2::zeros(),
@@ -419,7 +453,10 @@ pub fn energy_audit_disks(dt: f64, steps: usize) -> EnergyAudit {
         bodies,
         &states,
         st,
-        PairCoeff { k_n: 1e3, k_na: 50.0 },
+        PairCoeff {
+            k_n: 1e3,
+            k_na: 50.0,
+        },
         false,
         dt,
         Vector2::zeros(),
@@ -439,7 +476,13 @@ fn audit(mut sim: Simulation, dt: f64, steps: usize) -> EnergyAudit {
             .max(sim.kinetic_energy().abs())
             .max(sim.pair_energy().abs());
         if k % (steps / 500).max(1) == 0 {
-            series.push((sim.time(), sim.kinetic_energy(), sim.pair_energy(), sim.work_ja(), e));
+            series.push((
+                sim.time(),
+                sim.kinetic_energy(),
+                sim.pair_energy(),
+                sim.work_ja(),
+                e,
+            ));
         }
     }
     let tenth = (steps / 10).max(1);

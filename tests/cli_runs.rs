@@ -21,15 +21,24 @@ fn scene(model: &str, c_n: f64) -> Value {
 fn run(scene: &Value, engine: &str) -> Value {
     // One file per scene and engine: the tests of this file run in parallel.
     let text = scene.to_string();
-    let tag = text.bytes().fold(0xcbf29ce484222325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100000001b3));
-    let path = std::env::temp_dir().join(format!("rapier-dem-run-{}-{engine}-{tag:x}.json", std::process::id()));
+    let tag = text.bytes().fold(0xcbf29ce484222325u64, |h, b| {
+        (h ^ b as u64).wrapping_mul(0x100000001b3)
+    });
+    let path = std::env::temp_dir().join(format!(
+        "rapier-dem-run-{}-{engine}-{tag:x}.json",
+        std::process::id()
+    ));
     std::fs::write(&path, text).unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_rapier-dem"))
         .args(["run", path.to_str().unwrap(), "--engine", engine])
         .output()
         .unwrap();
     let _ = std::fs::remove_file(&path);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -40,12 +49,19 @@ fn fraige_run_reports_work_tallies_and_conserves_the_corrected_energy() {
     assert_eq!(snaps.len(), 5);
     let conserved: Vec<f64> = snaps
         .iter()
-        .map(|s| s["ke"].as_f64().unwrap() + s["pe"].as_f64().unwrap() - s["w_ja"].as_f64().unwrap() - s["w_diss"].as_f64().unwrap())
+        .map(|s| {
+            s["ke"].as_f64().unwrap() + s["pe"].as_f64().unwrap()
+                - s["w_ja"].as_f64().unwrap()
+                - s["w_diss"].as_f64().unwrap()
+        })
         .collect();
     let w_diss = snaps.last().unwrap()["w_diss"].as_f64().unwrap();
     assert!(w_diss < -1e-4, "friction must dissipate: {w_diss}");
     for c in &conserved {
-        assert!((c - conserved[0]).abs() < 1e-4 * conserved[0].abs().max(1.0), "{conserved:?}");
+        assert!(
+            (c - conserved[0]).abs() < 1e-4 * conserved[0].abs().max(1.0),
+            "{conserved:?}"
+        );
     }
 }
 
@@ -53,10 +69,19 @@ fn fraige_run_reports_work_tallies_and_conserves_the_corrected_energy() {
 fn work_tallies_agree_between_kernel_and_rapier_engines() {
     let s = scene("fraige", 2.0);
     let (k, r) = (run(&s, "kernel"), run(&s, "rapier"));
-    for (a, b) in k["snapshots"].as_array().unwrap().iter().zip(r["snapshots"].as_array().unwrap()) {
+    for (a, b) in k["snapshots"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(r["snapshots"].as_array().unwrap())
+    {
         for key in ["w_ja", "w_diss", "pe", "ke"] {
             let (x, y) = (a[key].as_f64().unwrap(), b[key].as_f64().unwrap());
-            assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "step {}: {key} kernel {x} rapier {y}", a["step"]);
+            assert!(
+                (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+                "step {}: {key} kernel {x} rapier {y}",
+                a["step"]
+            );
         }
     }
 }
@@ -65,5 +90,10 @@ fn work_tallies_agree_between_kernel_and_rapier_engines() {
 fn lammps_run_prints_exactly_the_contract_keys() {
     let out = run(&scene("lammps-2025", 0.5), "kernel");
     let keys: Vec<&String> = out["snapshots"][1].as_object().unwrap().keys().collect();
-    assert_eq!(keys, ["bodies", "ke", "pe", "step", "time"].iter().collect::<Vec<_>>());
+    assert_eq!(
+        keys,
+        ["bodies", "ke", "pe", "step", "time"]
+            .iter()
+            .collect::<Vec<_>>()
+    );
 }

@@ -17,11 +17,17 @@ const TOL_FORCES: f64 = 1e-10;
 fn check_force_cases(file: &str, min_cases: usize) {
     let cases = read_fixture(file);
     let cases = cases.as_array().expect("a list of cases");
-    assert!(cases.len() >= min_cases, "{file}: {} cases, expected at least {min_cases}", cases.len());
+    assert!(
+        cases.len() >= min_cases,
+        "{file}: {} cases, expected at least {min_cases}",
+        cases.len()
+    );
     let mut failures = vec![];
     let mut worst: f64 = 0.0;
     for (k, case) in cases.iter().enumerate() {
-        let name = case["name"].as_str().map_or_else(|| format!("{file}#{k}"), str::to_string);
+        let name = case["name"]
+            .as_str()
+            .map_or_else(|| format!("{file}#{k}"), str::to_string);
         let scene = scene_of(case, &name);
         let expected: ForcesOutput = serde_json::from_value(case["expected"].clone())
             .unwrap_or_else(|e| panic!("{name}: bad expected block: {e}"));
@@ -30,8 +36,17 @@ fn check_force_cases(file: &str, min_cases: usize) {
             Err(msg) => failures.push(format!("{name}: {msg}")),
         }
     }
-    eprintln!("{file}: {} cases, worst relative error {worst:.3e}", cases.len());
-    assert!(failures.is_empty(), "{} of {} cases differ from LAMMPS:\n{}", failures.len(), cases.len(), failures.join("\n"));
+    eprintln!(
+        "{file}: {} cases, worst relative error {worst:.3e}",
+        cases.len()
+    );
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases differ from LAMMPS:\n{}",
+        failures.len(),
+        cases.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]
@@ -48,7 +63,10 @@ fn many_body_scenes_match_lammps() {
         .iter()
         .map(|c| c["scene"]["bodies"].as_array().unwrap().len())
         .collect();
-    assert!(sizes.len() >= 3 && sizes.iter().all(|&n| (20..=200).contains(&n)), "{sizes:?}");
+    assert!(
+        sizes.len() >= 3 && sizes.iter().all(|&n| (20..=200).contains(&n)),
+        "{sizes:?}"
+    );
     check_force_cases("many_body.json", 3);
 }
 
@@ -65,14 +83,38 @@ fn trajectory(file: &str) {
     assert!(spec.steps >= 1000, "{file}: {} steps", spec.steps);
     let n = scene.bodies.len();
     assert!((16..=64).contains(&n), "{file}: {n} bodies");
-    let ours = run_kernel(&scene, spec.steps, spec.dt, spec.snapshot_every, RotationRule::Richardson);
-    let (ex, ev) = compare_runs(&ours, &expected, 1000, 1e-9, 1e-8).unwrap_or_else(|e| panic!("{file}: {e}"));
+    let ours = run_kernel(
+        &scene,
+        spec.steps,
+        spec.dt,
+        spec.snapshot_every,
+        RotationRule::Richardson,
+    );
+    let (ex, ev) =
+        compare_runs(&ours, &expected, 1000, 1e-9, 1e-8).unwrap_or_else(|e| panic!("{file}: {e}"));
     eprintln!("{file}: worst position/angle error {ex:.3e}, velocity/omega {ev:.3e}");
     // The energies reported along the way are LAMMPS's too.
-    for (o, t) in ours.snapshots.iter().zip(&expected.snapshots).filter(|(_, t)| t.step <= 1000) {
+    for (o, t) in ours
+        .snapshots
+        .iter()
+        .zip(&expected.snapshots)
+        .filter(|(_, t)| t.step <= 1000)
+    {
         assert_eq!(o.step, t.step);
-        assert!((o.pe - t.pe).abs() <= 1e-8 * t.pe.abs().max(1.0), "{file} step {}: pe {} vs {}", t.step, o.pe, t.pe);
-        assert!((o.ke - t.ke).abs() <= 1e-8 * t.ke.abs().max(1.0), "{file} step {}: ke {} vs {}", t.step, o.ke, t.ke);
+        assert!(
+            (o.pe - t.pe).abs() <= 1e-8 * t.pe.abs().max(1.0),
+            "{file} step {}: pe {} vs {}",
+            t.step,
+            o.pe,
+            t.pe
+        );
+        assert!(
+            (o.ke - t.ke).abs() <= 1e-8 * t.ke.abs().max(1.0),
+            "{file} step {}: ke {} vs {}",
+            t.step,
+            o.ke,
+            t.ke
+        );
     }
 }
 

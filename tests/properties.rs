@@ -21,10 +21,18 @@ fn random_shape(rng: &mut Rng) -> RoundedPolygon {
         _ => {
             // irregular convex: sorted random angles on an ellipse
             let n = 3 + rng.below(5);
-            let mut a: Vec<f64> = (0..n).map(|k| (k as f64 + rng.range(0.1, 0.9)) * std::f64::consts::TAU / n as f64).collect();
+            let mut a: Vec<f64> = (0..n)
+                .map(|k| (k as f64 + rng.range(0.1, 0.9)) * std::f64::consts::TAU / n as f64)
+                .collect();
             a.sort_by(|x, y| x.partial_cmp(y).unwrap());
             let (ax, ay) = (rng.range(0.3, 0.6), rng.range(0.3, 0.6));
-            RoundedPolygon::new(a.iter().map(|t| Vector2::new(ax * t.cos(), ay * t.sin())).collect(), rr).unwrap()
+            RoundedPolygon::new(
+                a.iter()
+                    .map(|t| Vector2::new(ax * t.cos(), ay * t.sin()))
+                    .collect(),
+                rr,
+            )
+            .unwrap()
         }
     }
 }
@@ -38,28 +46,78 @@ fn random_scene(seed: u64, n: usize) -> (Vec<Body>, Vec<BodyState>, PairStyle, C
     for k in 0..n {
         let shape = random_shape(&mut rng);
         let mass = rng.range(0.5, 2.0);
-        let body = Body::new(shape, mass).unwrap().with_type(1 + rng.below(2) as u32);
+        let body = Body::new(shape, mass)
+            .unwrap()
+            .with_type(1 + rng.below(2) as u32);
         bodies.push(body);
         states.push(BodyState {
-            center: Vector2::new((k % side) as f64 * 1.05 + rng.range(-0.15, 0.15), (k / side) as f64 * 1.05 + rng.range(-0.15, 0.15)),
+            center: Vector2::new(
+                (k % side) as f64 * 1.05 + rng.range(-0.15, 0.15),
+                (k / side) as f64 * 1.05 + rng.range(-0.15, 0.15),
+            ),
             theta: rng.range(-3.0, 3.0),
             velocity: Vector2::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5)),
             omega: rng.range(-1.0, 1.0),
         });
     }
-    let style = PairStyle { c_n: 0.3, c_t: 0.2, mu: 0.2, delta_ua: 0.5, cutoff: 0.1 };
-    let mut coeffs = CoeffTable::new(2, PairCoeff { k_n: 100.0, k_na: 2.0 });
-    coeffs.set(1, 2, PairCoeff { k_n: 60.0, k_na: 1.0 });
+    let style = PairStyle {
+        c_n: 0.3,
+        c_t: 0.2,
+        mu: 0.2,
+        delta_ua: 0.5,
+        cutoff: 0.1,
+    };
+    let mut coeffs = CoeffTable::new(
+        2,
+        PairCoeff {
+            k_n: 100.0,
+            k_na: 2.0,
+        },
+    );
+    coeffs.set(
+        1,
+        2,
+        PairCoeff {
+            k_n: 60.0,
+            k_na: 1.0,
+        },
+    );
     (bodies, states, style, coeffs)
 }
 
-fn evaluate(bodies: &[Body], states: &[BodyState], style: PairStyle, coeffs: &CoeffTable, shift: Vector2<f64>) -> (Vec<[f64; 3]>, f64) {
+fn evaluate(
+    bodies: &[Body],
+    states: &[BodyState],
+    style: PairStyle,
+    coeffs: &CoeffTable,
+    shift: Vector2<f64>,
+) -> (Vec<[f64; 3]>, f64) {
     let thetas: Vec<f64> = states.iter().map(|s| s.theta).collect();
-    let mut ff = ForceField::new(Model::Lammps2025, style, coeffs.clone(), bodies, &thetas, 0.0);
+    let mut ff = ForceField::new(
+        Model::Lammps2025,
+        style,
+        coeffs.clone(),
+        bodies,
+        &thetas,
+        0.0,
+    );
     let poses: Vec<Pose> = states.iter().map(|s| Pose::at(s.center + shift)).collect();
-    let twists: Vec<Twist> = states.iter().map(|s| Twist { velocity: s.velocity, omega: s.omega }).collect();
+    let twists: Vec<Twist> = states
+        .iter()
+        .map(|s| Twist {
+            velocity: s.velocity,
+            omega: s.omega,
+        })
+        .collect();
     let f = ff.compute(&poses, &twists);
-    (f.force.iter().zip(&f.torque).map(|(f, &t)| [f.x, f.y, t]).collect(), f.energy)
+    (
+        f.force
+            .iter()
+            .zip(&f.torque)
+            .map(|(f, &t)| [f.x, f.y, t])
+            .collect(),
+        f.energy,
+    )
 }
 
 #[test]
@@ -69,18 +127,44 @@ fn forces_are_finite_and_nonzero_on_dense_random_scenes() {
         let (f, e) = evaluate(&b, &s, style, &c, Vector2::zeros());
         assert!(e.is_finite());
         assert!(f.iter().flatten().all(|x| x.is_finite()), "seed {seed}");
-        assert!(f.iter().flatten().any(|x| *x != 0.0), "seed {seed}: a dense packing must interact");
+        assert!(
+            f.iter().flatten().any(|x| *x != 0.0),
+            "seed {seed}: a dense packing must interact"
+        );
     }
 }
 
 /// Which interactions got force: the discrete choices of the 2025 law.
-fn applied_pattern(bodies: &[Body], states: &[BodyState], style: PairStyle, coeffs: &CoeffTable, shift: Vector2<f64>) -> Vec<(usize, usize, bool)> {
+fn applied_pattern(
+    bodies: &[Body],
+    states: &[BodyState],
+    style: PairStyle,
+    coeffs: &CoeffTable,
+    shift: Vector2<f64>,
+) -> Vec<(usize, usize, bool)> {
     let thetas: Vec<f64> = states.iter().map(|s| s.theta).collect();
-    let mut ff = ForceField::new(Model::Lammps2025, style, coeffs.clone(), bodies, &thetas, 0.0);
+    let mut ff = ForceField::new(
+        Model::Lammps2025,
+        style,
+        coeffs.clone(),
+        bodies,
+        &thetas,
+        0.0,
+    );
     ff.record_contacts = true;
     let poses: Vec<Pose> = states.iter().map(|s| Pose::at(s.center + shift)).collect();
-    let twists: Vec<Twist> = states.iter().map(|s| Twist { velocity: s.velocity, omega: s.omega }).collect();
-    ff.compute(&poses, &twists).contacts.iter().map(|c| (c.body_a, c.body_b, c.applied)).collect()
+    let twists: Vec<Twist> = states
+        .iter()
+        .map(|s| Twist {
+            velocity: s.velocity,
+            omega: s.omega,
+        })
+        .collect();
+    ff.compute(&poses, &twists)
+        .contacts
+        .iter()
+        .map(|c| (c.body_a, c.body_b, c.applied))
+        .collect()
 }
 
 #[test]
@@ -95,7 +179,11 @@ fn forces_are_unchanged_by_a_global_translation() {
         let (f0, e0) = evaluate(&b, &s, style, &c, Vector2::zeros());
         let (f1, e1) = evaluate(&b, &s, style, &c, shift);
         let scale = f0.iter().flatten().map(|x| x.abs()).fold(1.0, f64::max);
-        let same = f0.iter().flatten().zip(f1.iter().flatten()).all(|(a, b)| (a - b).abs() <= 1e-9 * scale)
+        let same = f0
+            .iter()
+            .flatten()
+            .zip(f1.iter().flatten())
+            .all(|(a, b)| (a - b).abs() <= 1e-9 * scale)
             && (e0 - e1).abs() <= 1e-9 * e0.abs().max(1.0);
         if same {
             clean += 1;
@@ -108,7 +196,10 @@ fn forces_are_unchanged_by_a_global_translation() {
         }
     }
     // Measured: 14 of 20 of these deep-overlap packings have no flipping choice.
-    assert!(clean >= 10, "only {clean} of 20 dense scenes were free of knife-edge contact choices");
+    assert!(
+        clean >= 10,
+        "only {clean} of 20 dense scenes were free of knife-edge contact choices"
+    );
 }
 
 #[test]
@@ -120,7 +211,14 @@ fn forces_and_runs_are_bitwise_deterministic() {
     let run = || {
         let thetas: Vec<f64> = s.iter().map(|x| x.theta).collect();
         let ff = ForceField::new(Model::Lammps2025, style, c.clone(), &b, &thetas, 0.2);
-        let mut sim = Simulation::new(b.clone(), &s, ff, 1e-3, Vector2::new(0.0, -1.0), RotationRule::Richardson);
+        let mut sim = Simulation::new(
+            b.clone(),
+            &s,
+            ff,
+            1e-3,
+            Vector2::new(0.0, -1.0),
+            RotationRule::Richardson,
+        );
         for _ in 0..200 {
             sim.step();
         }
@@ -144,7 +242,14 @@ fn verlet_reuse_is_invisible_in_trajectories() {
         .iter()
         .map(|&skin| {
             let ff = ForceField::new(Model::Lammps2025, style, c.clone(), &b, &thetas, skin);
-            Simulation::new(b.clone(), &s, ff, 2e-3, Vector2::zeros(), RotationRule::Richardson)
+            Simulation::new(
+                b.clone(),
+                &s,
+                ff,
+                2e-3,
+                Vector2::zeros(),
+                RotationRule::Richardson,
+            )
         })
         .collect();
     for _ in 0..300 {
@@ -166,8 +271,20 @@ fn coincident_bodies_give_finite_forces() {
     let disk = || Body::new(RoundedPolygon::disk(0.3).unwrap(), 1.0).unwrap();
     let bodies = vec![sq(), sq(), disk(), disk()];
     let states = vec![BodyState::default(); 4];
-    let style = PairStyle { c_n: 1.0, c_t: 1.0, mu: 0.5, delta_ua: 1.0, cutoff: 0.1 };
-    let coeffs = CoeffTable::new(1, PairCoeff { k_n: 100.0, k_na: 1.0 });
+    let style = PairStyle {
+        c_n: 1.0,
+        c_t: 1.0,
+        mu: 0.5,
+        delta_ua: 1.0,
+        cutoff: 0.1,
+    };
+    let coeffs = CoeffTable::new(
+        1,
+        PairCoeff {
+            k_n: 100.0,
+            k_na: 1.0,
+        },
+    );
     let (f, e) = evaluate(&bodies, &states, style, &coeffs, Vector2::zeros());
     assert!(e.is_finite() && f.iter().flatten().all(|x| x.is_finite()));
 }
@@ -180,7 +297,13 @@ fn json_forces_match_the_field() {
                 {"center":[2.15,0.3],"theta":0.3,"vertices":[[-1,-1],[1,-1],[1,1],[-1,1]],"rounded_radius":0.1,"mass":1}]}"#;
     let scene = rapier_dem::scene::Scene::from_json(text, "inline").unwrap();
     let out = forces_of(&scene);
-    let (f, e) = evaluate(&scene.bodies, &scene.states, scene.style, &scene.coeffs, Vector2::zeros());
+    let (f, e) = evaluate(
+        &scene.bodies,
+        &scene.states,
+        scene.style,
+        &scene.coeffs,
+        Vector2::zeros(),
+    );
     assert_eq!(out.pe, e);
     assert_eq!(out.bodies[1].tz, f[1][2]);
 }
@@ -199,7 +322,14 @@ fn results_are_bitwise_identical_for_any_thread_count() {
             if model == Model::Fraige {
                 ff.history = Some(rapier_dem::kernel::FrictionHistory::default());
             }
-            let mut sim = Simulation::new(b.clone(), &s, ff, 1e-3, Vector2::new(0.0, -1.0), RotationRule::Richardson);
+            let mut sim = Simulation::new(
+                b.clone(),
+                &s,
+                ff,
+                1e-3,
+                Vector2::new(0.0, -1.0),
+                RotationRule::Richardson,
+            );
             for _ in 0..20 {
                 sim.step();
             }

@@ -7,7 +7,10 @@ use rapier_dem::scene::Scene;
 const SQUARE: &str = "[[-1,-1],[1,-1],[1,1],[-1,1]]";
 
 fn scene(params: &str, bodies: &[String]) -> Scene {
-    let text = format!("{{\"model\": \"lammps-2025\", \"params\": {params}, \"bodies\": [{}]}}", bodies.join(","));
+    let text = format!(
+        "{{\"model\": \"lammps-2025\", \"params\": {params}, \"bodies\": [{}]}}",
+        bodies.join(",")
+    );
     Scene::from_json(&text, "inline").unwrap()
 }
 
@@ -30,7 +33,10 @@ const IZZ_SQUARE: f64 = 4.0 / 6.0;
 fn e1_vertex_on_two_edges_breaks_momentum() {
     let s = scene(
         r#"{"c_n":1,"c_t":0.5,"mu":0.2,"delta_ua":1,"cutoff":0.1,"k_n":100,"k_na":2}"#,
-        &[square((0.0, 0.0), 0.0, (0.0, 0.0), 0.0), square((2.15, 0.3), 0.3, (-0.5, 0.1), 0.2 / IZZ_SQUARE)],
+        &[
+            square((0.0, 0.0), 0.0, (0.0, 0.0), 0.0),
+            square((2.15, 0.3), 0.3, (-0.5, 0.1), 0.2 / IZZ_SQUARE),
+        ],
     );
     let f = forces_of(&s);
     close(f.bodies[0].fx, 12.200053318219886, "f1x");
@@ -45,8 +51,14 @@ fn e1_vertex_on_two_edges_breaks_momentum() {
 #[test]
 fn e2_disk_in_corner_gets_no_force() {
     let disk = r#"{"center":[-0.95,-0.93],"vertices":[[0,0]],"rounded_radius":0.1,"mass":1}"#;
-    for order in [[disk.to_string(), square((0.0, 0.0), 0.0, (0.0, 0.0), 0.0)], [square((0.0, 0.0), 0.0, (0.0, 0.0), 0.0), disk.to_string()]] {
-        let s = scene(r#"{"c_n":0.7,"c_t":0.4,"mu":0.3,"delta_ua":0.5,"cutoff":0.1,"k_n":100,"k_na":2}"#, &order);
+    for order in [
+        [disk.to_string(), square((0.0, 0.0), 0.0, (0.0, 0.0), 0.0)],
+        [square((0.0, 0.0), 0.0, (0.0, 0.0), 0.0), disk.to_string()],
+    ] {
+        let s = scene(
+            r#"{"c_n":0.7,"c_t":0.4,"mu":0.3,"delta_ua":0.5,"cutoff":0.1,"k_n":100,"k_na":2}"#,
+            &order,
+        );
         let f = forces_of(&s);
         for b in &f.bodies {
             assert_eq!((b.fx, b.fy, b.tz), (0.0, 0.0, 0.0));
@@ -59,7 +71,10 @@ fn e2_disk_in_corner_gets_no_force() {
 fn e3_corner_to_corner_double_counting() {
     let s = scene(
         r#"{"c_n":0.7,"c_t":0.4,"mu":0.3,"delta_ua":0.5,"cutoff":0.1,"k_n":100,"k_na":2}"#,
-        &[square((0.0, 0.0), 0.0, (0.0, 0.0), 0.0), square((2.15, 2.15), 0.0, (0.0, 0.0), 0.0)],
+        &[
+            square((0.0, 0.0), 0.0, (0.0, 0.0), 0.0),
+            square((2.15, 2.15), 0.0, (0.0, 0.0), 0.0),
+        ],
     );
     let f = forces_of(&s);
     close(f.bodies[0].fx, 0.2485281374238574, "f1x");
@@ -88,7 +103,10 @@ fn e4_disk_disk_damped_on_centre_velocities() {
 fn e5_face_to_face_scaled_by_ja() {
     let s = scene(
         r#"{"c_n":0.5,"c_t":0.2,"mu":0.1,"delta_ua":0.2,"cutoff":0.05,"k_n":100,"k_na":1}"#,
-        &[square((0.0, 0.0), 0.0, (0.1, 0.0), 0.0), square((0.5, 2.18), 0.001, (0.0, -0.1), 0.05 / IZZ_SQUARE)],
+        &[
+            square((0.0, 0.0), 0.0, (0.1, 0.0), 0.0),
+            square((0.5, 2.18), 0.001, (0.0, -0.1), 0.05 / IZZ_SQUARE),
+        ],
     );
     let f = forces_of(&s);
     close(f.bodies[0].fx, -0.002664131156892834, "f1x");
@@ -133,5 +151,9 @@ fn e7_kernel_uses_the_geometric_rule_not_the_neighbour_cutoff() {
         &[sq(0.0), sq(3.2)],
     );
     let f = forces_of(&s);
-    assert!((f.bodies[0].fx + 125.085).abs() < 1e-3, "{}", f.bodies[0].fx);
+    assert!(
+        (f.bodies[0].fx + 125.085).abs() < 1e-3,
+        "{}",
+        f.bodies[0].fx
+    );
 }

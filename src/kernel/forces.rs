@@ -48,20 +48,29 @@ impl WorkTally {
     /// Remembers the non-conservative loads of an evaluation without adding work (the start).
     pub fn start(&mut self, forces: &Forces) {
         self.prev.clear();
-        self.prev.extend((0..forces.force.len()).map(|k| nc_loads(forces, k)));
+        self.prev
+            .extend((0..forces.force.len()).map(|k| nc_loads(forces, k)));
     }
 
     /// Adds the work over one step of `dt` ending at the evaluation `forces`, made with the
     /// half-step velocities `twists`; bodies for which `mobile(k)` is false do no work.
-    pub fn advance(&mut self, forces: &Forces, twists: &[Twist], dt: f64, mobile: impl Fn(usize) -> bool) {
+    pub fn advance(
+        &mut self,
+        forces: &Forces,
+        twists: &[Twist],
+        dt: f64,
+        mobile: impl Fn(usize) -> bool,
+    ) {
         let n = forces.force.len();
         self.prev.resize(n, [0.0; 6]);
-        for k in 0..n.min(twists.len()) {
+        for (k, t) in twists.iter().enumerate().take(n) {
             let now = nc_loads(forces, k);
             if mobile(k) {
-                let (b, t) = (self.prev[k], &twists[k]);
+                let b = self.prev[k];
                 let rate = |o: usize| {
-                    (b[o] + now[o]) * t.velocity.x + (b[o + 1] + now[o + 1]) * t.velocity.y + (b[o + 2] + now[o + 2]) * t.omega
+                    (b[o] + now[o]) * t.velocity.x
+                        + (b[o + 1] + now[o + 1]) * t.velocity.y
+                        + (b[o + 2] + now[o + 2]) * t.omega
                 };
                 self.w_ja += 0.5 * dt * rate(0);
                 self.w_diss += 0.5 * dt * rate(3);
@@ -208,7 +217,10 @@ impl ForceField {
             let er = if s.is_disk() {
                 s.rounded_radius
             } else {
-                ff.reference[start..].iter().map(|v| v.norm()).fold(0.0, f64::max)
+                ff.reference[start..]
+                    .iter()
+                    .map(|v| v.norm())
+                    .fold(0.0, f64::max)
             };
             ff.enclosing.push(er);
             ff.vertex_start.push(ff.reference.len() as u32);
@@ -283,7 +295,10 @@ impl ForceField {
             self.centers.push(pose.center);
             let (c, s) = (pose.rot.x, pose.rot.y);
             let range = self.vertex_start[k] as usize..self.vertex_start[k + 1] as usize;
-            for (w, r) in self.world[range.clone()].iter_mut().zip(&self.reference[range.clone()]) {
+            for (w, r) in self.world[range.clone()]
+                .iter_mut()
+                .zip(&self.reference[range.clone()])
+            {
                 let d = Vector2::new(c * r.x - s * r.y, s * r.x + c * r.y);
                 *w = pose.center + d;
             }
@@ -348,7 +363,11 @@ impl ForceField {
             });
         }
         if sequential {
-            for ((out, pairs), chunk) in results.chunks_mut(CHUNK).zip(pairs.chunks(CHUNK)).zip(chunks.iter_mut()) {
+            for ((out, pairs), chunk) in results
+                .chunks_mut(CHUNK)
+                .zip(pairs.chunks(CHUNK))
+                .zip(chunks.iter_mut())
+            {
                 evaluate_chunk(&ctx, pairs, out, chunk);
             }
         }
@@ -379,7 +398,8 @@ impl ForceField {
             }
         }
         if self.history.is_some() {
-            self.springs.replace_from(used.iter().map(|c| &c.springs[..]));
+            self.springs
+                .replace_from(used.iter().map(|c| &c.springs[..]));
         }
         &self.forces
     }
@@ -391,23 +411,68 @@ fn evaluate_chunk(ctx: &PairContext, pairs: &[(u32, u32)], out: &mut [PairOut], 
     chunk.springs.clear();
     for (&(i, j), o) in pairs.iter().zip(out.iter_mut()) {
         let (i, j) = (i as usize, j as usize);
-        let bi = pair_body(i, ctx.centers, ctx.world, ctx.edges, ctx.vertex_start, ctx.rounded, ctx.enclosing, ctx.twists);
-        let bj = pair_body(j, ctx.centers, ctx.world, ctx.edges, ctx.vertex_start, ctx.rounded, ctx.enclosing, ctx.twists);
+        let bi = pair_body(
+            i,
+            ctx.centers,
+            ctx.world,
+            ctx.edges,
+            ctx.vertex_start,
+            ctx.rounded,
+            ctx.enclosing,
+            ctx.twists,
+        );
+        let bj = pair_body(
+            j,
+            ctx.centers,
+            ctx.world,
+            ctx.edges,
+            ctx.vertex_start,
+            ctx.rounded,
+            ctx.enclosing,
+            ctx.twists,
+        );
         let (ti, tj) = (ctx.body_type[i], ctx.body_type[j]);
         let coeff = ctx.coeffs.get(ti, tj);
         match ctx.model {
             Model::Lammps2025 => {
-                let records = if ctx.record { Some(&mut chunk.contacts) } else { None };
-                o.r = lammps2025::evaluate_pair(&bi, &bj, ctx.style, &coeff, &mut chunk.lammps, records);
+                let records = if ctx.record {
+                    Some(&mut chunk.contacts)
+                } else {
+                    None
+                };
+                o.r = lammps2025::evaluate_pair(
+                    &bi,
+                    &bj,
+                    ctx.style,
+                    &coeff,
+                    &mut chunk.lammps,
+                    records,
+                );
             }
             Model::Fraige => {
                 let history = ctx.history.map(|h| {
-                    let hp = HistoryParams { k_t: h.k_t_for(ti, tj, coeff.k_n), dt: ctx.history_dt };
+                    let hp = HistoryParams {
+                        k_t: h.k_t_for(ti, tj, coeff.k_n),
+                        dt: ctx.history_dt,
+                    };
                     (ctx.springs, &mut chunk.springs, hp)
                 });
                 chunk.applied.clear();
-                let applied = if ctx.record { Some(&mut chunk.applied) } else { None };
-                o.r = fraige::evaluate_pair(&bi, &bj, ctx.style, &coeff, &mut chunk.fraige, history, &mut o.work, applied);
+                let applied = if ctx.record {
+                    Some(&mut chunk.applied)
+                } else {
+                    None
+                };
+                o.r = fraige::evaluate_pair(
+                    &bi,
+                    &bj,
+                    ctx.style,
+                    &coeff,
+                    &mut chunk.fraige,
+                    history,
+                    &mut o.work,
+                    applied,
+                );
                 let both_disks = bi.is_disk() && bj.is_disk();
                 for a in &chunk.applied {
                     let c = &a.candidate;
@@ -451,7 +516,9 @@ fn pair_body<'a>(
         index: k,
         center: centers[k],
         verts: &world[vertex_start[k] as usize..vertex_start[k + 1] as usize],
-        edges: &edges[vertex_start[k] as usize..vertex_start[k] as usize + super::shape::edge_count((vertex_start[k + 1] - vertex_start[k]) as usize)],
+        edges: &edges[vertex_start[k] as usize
+            ..vertex_start[k] as usize
+                + super::shape::edge_count((vertex_start[k + 1] - vertex_start[k]) as usize)],
         rr: rounded[k],
         er: enclosing[k],
         velocity: twists[k].velocity,

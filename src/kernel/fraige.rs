@@ -97,7 +97,11 @@ fn nearest_on_core(p: Vector2<f64>, b: &PairBody, toward: Vector2<f64>) -> Neare
             let (q, t) = closest_on_segment(p, v[0], v[1]);
             let d = p - q;
             let side = perp(v[1] - v[0]);
-            let fallback = if side.dot(&toward) >= 0.0 { side } else { -side };
+            let fallback = if side.dot(&toward) >= 0.0 {
+                side
+            } else {
+                -side
+            };
             Nearest {
                 feature: end_feature(t, 0, 1, 0),
                 point: q,
@@ -371,7 +375,11 @@ pub fn evaluate_pair(
         let v_n = c.normal * v_rel.dot(&c.normal);
         let f_law = f_e + j_a * f_c;
         let f_damp = -style.c_n * v_n;
-        normal[slot] = (c.normal * f_law + f_damp, f_law, c.normal * ((j_a - 1.0) * f_c));
+        normal[slot] = (
+            c.normal * f_law + f_damp,
+            f_law,
+            c.normal * ((j_a - 1.0) * f_c),
+        );
     }
     // Tangential forces: Coulomb-capped viscous friction, or capped springs with history.
     let cap = style.mu * sum_fe;
@@ -469,13 +477,7 @@ fn relative_velocity(bi: &PairBody, bj: &PairBody, c: &Candidate) -> Vector2<f64
 
 /// All interactions of `a`'s vertices with `b`'s core within the cutoff. Vertex–vertex pairs
 /// are taken only in the first call (`a_is_i`) and only when mutually nearest.
-fn collect(
-    a: &PairBody,
-    b: &PairBody,
-    a_is_i: bool,
-    style: &PairStyle,
-    out: &mut Vec<Candidate>,
-) {
+fn collect(a: &PairBody, b: &PairBody, a_is_i: bool, style: &PairStyle, out: &mut Vec<Candidate>) {
     let cd = a.rr + b.rr;
     let reach = b.bounding() + a.rr + style.cutoff;
     let toward_a = a.center - b.center;
@@ -531,7 +533,8 @@ mod tests {
         assert!((e + 0.5 * k_na * rc * rc).abs() < 1e-15);
         for &r in &[-0.3, -0.01, 0.03, 0.09] {
             let h = 1e-6;
-            let de = (normal_law(r + h, k_n, k_na, rc).2 - normal_law(r - h, k_n, k_na, rc).2) / (2.0 * h);
+            let de = (normal_law(r + h, k_n, k_na, rc).2 - normal_law(r - h, k_n, k_na, rc).2)
+                / (2.0 * h);
             let (fe, fc, _) = normal_law(r, k_n, k_na, rc);
             assert!((fe + fc + de).abs() < 1e-6, "r = {r}");
         }

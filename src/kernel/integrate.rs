@@ -145,7 +145,12 @@ impl Simulation {
     /// Translational and rotational kinetic energy of the non-fixed bodies.
     pub fn kinetic_energy_parts(&self) -> (f64, f64) {
         let mut parts = (0.0, 0.0);
-        for (b, t) in self.bodies.iter().zip(&self.twists).filter(|(b, _)| !b.fixed) {
+        for (b, t) in self
+            .bodies
+            .iter()
+            .zip(&self.twists)
+            .filter(|(b, _)| !b.fixed)
+        {
             parts.0 += 0.5 * b.mass * t.velocity.norm_squared();
             parts.1 += 0.5 * b.izz * t.omega * t.omega;
         }

@@ -8,8 +8,8 @@ use nalgebra::Vector2;
 
 use super::contact::{self, ContactKind, ContactRecord, EdgeFeature};
 use super::law::{self, EPS};
-use super::params::{PairCoeff, PairStyle};
 pub use super::pair::{PairBody, PairResult};
+use super::params::{PairCoeff, PairStyle};
 
 /// A vertex–edge contact waiting for resolution (§2.5d, §2.7).
 #[derive(Debug, Clone, Copy)]
@@ -143,12 +143,12 @@ fn vertices_against_edges(
             let (p1, p2) = b.edge(e);
             match contact::vertex_edge(p_a, p1, p2, &b.edges[e], cd, style.cutoff, eps_rmin) {
                 EdgeFeature::None => {}
-                EdgeFeature::Start => {
-                    vertex_vertex(a, b, a_is_i, p_a, p1, cd, vv_applies, style, coeff, out, records)
-                }
-                EdgeFeature::End => {
-                    vertex_vertex(a, b, a_is_i, p_a, p2, cd, vv_applies, style, coeff, out, records)
-                }
+                EdgeFeature::Start => vertex_vertex(
+                    a, b, a_is_i, p_a, p1, cd, vv_applies, style, coeff, out, records,
+                ),
+                EdgeFeature::End => vertex_vertex(
+                    a, b, a_is_i, p_a, p2, cd, vv_applies, style, coeff, out, records,
+                ),
                 EdgeFeature::Interior { foot, dist } => {
                     let sep = dist - cd;
                     let (f, en) = law::shift_normal_law(sep, coeff.k_n, coeff.k_na, style.cutoff);
@@ -171,7 +171,17 @@ fn vertices_against_edges(
                         out.add(a_is_i, force, p_a - a.center);
                         out.add(!a_is_i, -force, foot - b.center);
                         if let Some(rec) = records.as_deref_mut() {
-                            rec.push(record(a, b, ContactKind::VertexEdge, p_a, foot, sep, f, force, true));
+                            rec.push(record(
+                                a,
+                                b,
+                                ContactKind::VertexEdge,
+                                p_a,
+                                foot,
+                                sep,
+                                f,
+                                force,
+                                true,
+                            ));
                         }
                     }
                 }
@@ -205,7 +215,17 @@ fn vertex_vertex(
     }
     if let Some(rec) = records.as_deref_mut() {
         let shown = if applies { force } else { Vector2::zeros() };
-        rec.push(record(a, b, ContactKind::VertexVertex, p_a, p_b, gap.separation, f, shown, applies));
+        rec.push(record(
+            a,
+            b,
+            ContactKind::VertexVertex,
+            p_a,
+            p_b,
+            gap.separation,
+            f,
+            shown,
+            applies,
+        ));
     }
 }
 
@@ -335,6 +355,10 @@ fn contact_forces(
     let scale = j_a + style.mu;
     let on_a = scale * slot_vertex + f_n;
     out.add(c.vertex_on_i, on_a + f_t, c.x_v - a.center);
-    out.add(!c.vertex_on_i, scale * slot_edge - f_n - f_t, c.x_e - b.center);
+    out.add(
+        !c.vertex_on_i,
+        scale * slot_edge - f_n - f_t,
+        c.x_e - b.center,
+    );
     (on_a, f_t)
 }

@@ -56,10 +56,11 @@ impl VerletList {
 
     fn moved_too_far(&self, centers: &[Vector2<f64>]) -> bool {
         let limit2 = 0.25 * self.skin * self.skin;
-        centers
-            .iter()
-            .zip(&self.anchor)
-            .any(|(c, a)| !((c - a).norm_squared() <= limit2))
+        centers.iter().zip(&self.anchor).any(|(c, a)| {
+            // NaN counts as moved too far.
+            let d2 = (c - a).norm_squared();
+            d2.is_nan() || d2 > limit2
+        })
     }
 
     /// Builds the list from scratch with a uniform cell grid.
@@ -83,9 +84,8 @@ impl VerletList {
         // Cell side: the largest interaction distance, grown if the grid would be huge
         // (sparse scenes) so the grid stays O(n) cells.
         let mut cell = (2.0 * max_reach + extra + self.skin).max(1e-300);
-        let cells_for = |cell: f64| {
-            ((span.x / cell).floor() + 1.0) * ((span.y / cell).floor() + 1.0)
-        };
+        let cells_for =
+            |cell: f64| ((span.x / cell).floor() + 1.0) * ((span.y / cell).floor() + 1.0);
         while cells_for(cell) > (4 * n + 16) as f64 || !cells_for(cell).is_finite() {
             cell *= 2.0;
         }
@@ -132,7 +132,9 @@ impl VerletList {
                         continue;
                     }
                     let c = y as usize * nx + x as usize;
-                    for &j in &self.order[self.cell_start[c] as usize..self.cell_start[c + 1] as usize] {
+                    for &j in
+                        &self.order[self.cell_start[c] as usize..self.cell_start[c + 1] as usize]
+                    {
                         let j = j as usize;
                         if j <= i {
                             continue;
@@ -159,11 +161,15 @@ mod tests {
         // deterministic pseudo-random cloud
         let mut s = 12345u64;
         let mut rnd = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         let n = 400;
-        let centers: Vec<_> = (0..n).map(|_| Vector2::new(rnd() * 30.0, rnd() * 20.0)).collect();
+        let centers: Vec<_> = (0..n)
+            .map(|_| Vector2::new(rnd() * 30.0, rnd() * 20.0))
+            .collect();
         let reach: Vec<_> = (0..n).map(|_| 0.2 + rnd() * 0.8).collect();
         let mut list = VerletList::new(0.3);
         list.build(&centers, &reach, 0.1);

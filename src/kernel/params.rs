@@ -84,7 +84,12 @@ impl PairStyle {
         check("c_n", self.c_n, self.c_n >= 0.0, "finite and >= 0")?;
         check("c_t", self.c_t, self.c_t >= 0.0, "finite and >= 0")?;
         check("mu", self.mu, self.mu >= 0.0, "finite and >= 0")?;
-        check("delta_ua", self.delta_ua, self.delta_ua > 0.0, "finite and > 0")?;
+        check(
+            "delta_ua",
+            self.delta_ua,
+            self.delta_ua > 0.0,
+            "finite and > 0",
+        )?;
         check("cutoff", self.cutoff, self.cutoff >= 0.0, "finite and >= 0")
     }
 }

@@ -1187,8 +1187,8 @@ impl SceneWorld {
             time: step as f64 * to64(self.params.dt),
             pe: self.stage.pair_energy(),
             ke,
-            w_ja: (self.stage.model == Model::Fraige).then(|| self.stage.work.w_ja),
-            w_diss: (self.stage.model == Model::Fraige).then(|| self.stage.work.w_diss),
+            w_ja: (self.stage.model == Model::Fraige).then_some(self.stage.work.w_ja),
+            w_diss: (self.stage.model == Model::Fraige).then_some(self.stage.work.w_diss),
             bodies: states
                 .iter()
                 .map(|s| BodySnapshot {

@@ -35,25 +35,38 @@ pub fn scale(values: impl IntoIterator<Item = f64>) -> f64 {
 /// Returns a description of the first mismatch.
 pub fn compare_forces(ours: &ForcesOutput, theirs: &ForcesOutput, tol: f64) -> Result<f64, String> {
     if ours.bodies.len() != theirs.bodies.len() {
-        return Err(format!("{} bodies vs {}", ours.bodies.len(), theirs.bodies.len()));
+        return Err(format!(
+            "{} bodies vs {}",
+            ours.bodies.len(),
+            theirs.bodies.len()
+        ));
     }
     let fs = scale(theirs.bodies.iter().flat_map(|b| [b.fx, b.fy]));
     let ts = scale(theirs.bodies.iter().map(|b| b.tz));
     let es = scale([theirs.pe]);
     let mut worst: f64 = 0.0;
     for (k, (a, b)) in ours.bodies.iter().zip(&theirs.bodies).enumerate() {
-        for (what, x, y, s) in [("fx", a.fx, b.fx, fs), ("fy", a.fy, b.fy, fs), ("tz", a.tz, b.tz, ts)] {
+        for (what, x, y, s) in [
+            ("fx", a.fx, b.fx, fs),
+            ("fy", a.fy, b.fy, fs),
+            ("tz", a.tz, b.tz, ts),
+        ] {
             let err = (x - y).abs() / s;
             worst = worst.max(err);
-            if !(err <= tol) {
-                return Err(format!("body {k} {what}: ours {x} lammps {y} (rel err {err:.3e})"));
+            if err.is_nan() || err > tol {
+                return Err(format!(
+                    "body {k} {what}: ours {x} lammps {y} (rel err {err:.3e})"
+                ));
             }
         }
     }
     let err = (ours.pe - theirs.pe).abs() / es;
     worst = worst.max(err);
-    if !(err <= tol) {
-        return Err(format!("pe: ours {} lammps {} (rel err {err:.3e})", ours.pe, theirs.pe));
+    if err.is_nan() || err > tol {
+        return Err(format!(
+            "pe: ours {} lammps {} (rel err {err:.3e})",
+            ours.pe, theirs.pe
+        ));
     }
     Ok(worst)
 }
@@ -86,10 +99,13 @@ pub fn compare_runs(
                 (a.velocity[1] - b.velocity[1]).abs(),
                 (a.omega - b.omega).abs(),
             ];
-            let (mx, mv) = (ex.iter().cloned().fold(0.0, f64::max), ev.iter().cloned().fold(0.0, f64::max));
+            let (mx, mv) = (
+                ex.iter().cloned().fold(0.0, f64::max),
+                ev.iter().cloned().fold(0.0, f64::max),
+            );
             worst.0 = worst.0.max(mx);
             worst.1 = worst.1.max(mv);
-            if !(mx <= tol_x) || !(mv <= tol_v) {
+            if mx.is_nan() || mv.is_nan() || mx > tol_x || mv > tol_v {
                 return Err(format!(
                     "step {} body {k}: position/angle err {mx:.3e}, velocity/omega err {mv:.3e}",
                     t.step
