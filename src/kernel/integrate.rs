@@ -116,9 +116,20 @@ impl Simulation {
         self.work.w_diss
     }
 
-    /// KE + PE − w_ja − w_diss: conserved by the corrected law up to O(dt²).
+    /// Potential energy of gravity, −Σ m·g·x over the non-fixed bodies (0 without gravity).
+    pub fn gravity_energy(&self) -> f64 {
+        self.bodies
+            .iter()
+            .zip(&self.poses)
+            .filter(|(b, _)| !b.fixed)
+            .map(|(b, p)| -b.mass * self.gravity.dot(&p.center))
+            .sum()
+    }
+
+    /// KE + PE + gravity's potential − w_ja − w_diss: conserved by the corrected law up to
+    /// O(dt²) (PE is the pair energy).
     pub fn conserved_energy(&self) -> f64 {
-        self.kinetic_energy() + self.energy - self.work.w_ja - self.work.w_diss
+        self.kinetic_energy() + self.energy + self.gravity_energy() - self.work.w_ja - self.work.w_diss
     }
 
     /// Steps taken so far.
