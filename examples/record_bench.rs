@@ -56,6 +56,8 @@ fn run(
     };
     let mut contacts = 0;
     for n in 1..=steps {
+        // Contact records only for the logged force evaluations.
+        sim.field.record_contacts = every > 0 && n % every == 0;
         sim.step();
         if let Some(r) = rec.as_mut() {
             if n % every == 0 {

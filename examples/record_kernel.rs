@@ -79,6 +79,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     for n in 0..=spec.steps {
         if n > 0 {
+            // Contact records only for the force evaluations that are logged.
+            sim.field.record_contacts = n % spec.snapshot_every == 0 || n == spec.steps;
             sim.step();
         }
         if n % spec.snapshot_every == 0 || n == spec.steps {

@@ -155,21 +155,41 @@ fn kernel_recording_reads_back_equal() {
     assert!(back.scalar(ENTITY_NUM_CONTACTS, 1003).unwrap() > 0.0);
 }
 
-#[cfg(feature = "f64")]
-#[test]
-fn rapier_recording_reads_back_equal() {
+#[cfg(any(feature = "f64", feature = "f32"))]
+fn rapier_case(
+    engine: rapier_dem::cli::Engine,
+    name: &str,
+    expected: impl Fn(&Scene, rapier_dem::scene::RunSpec) -> RunOutput,
+) {
     let scene = scene();
     let spec = scene.run_spec("test").unwrap();
-    let out = tmp("rapier.rrd");
+    let out = tmp(name);
     let run = RecordRun {
-        engine: rapier_dem::cli::Engine::Rapier,
+        engine,
         progress: false,
         ..RecordRun::new(&out)
     };
     record_scene(&scene, spec, &run).expect("recorded");
     let back = read_recording(&out).expect("read back");
-    let expected = rapier_dem::rapier::f64::run_scene(&scene, spec).expect("rapier run");
-    check_against(&back, &expected, scene.bodies.len());
+    check_against(&back, &expected(&scene, spec), scene.bodies.len());
+}
+
+#[cfg(feature = "f64")]
+#[test]
+fn rapier_recording_reads_back_equal() {
+    rapier_case(rapier_dem::cli::Engine::Rapier, "rapier.rrd", |s, spec| {
+        rapier_dem::rapier::f64::run_scene(s, spec).expect("rapier run")
+    });
+}
+
+#[cfg(feature = "f32")]
+#[test]
+fn rapier_f32_recording_reads_back_equal() {
+    rapier_case(
+        rapier_dem::cli::Engine::RapierF32,
+        "rapier-f32.rrd",
+        |s, spec| rapier_dem::rapier::f32::run_scene(s, spec).expect("rapier-f32 run"),
+    );
 }
 
 #[test]

@@ -6,7 +6,13 @@ Uses Rerun's own reader, Python package `rerun-sdk==0.36.3` (same version as the
     pip install rerun-sdk==0.36.3
     rapier-dem run SCENE.json --engine kernel > run.json
     rapier-dem record SCENE.json --engine kernel --out rec.rrd
-    python3 tools/verify_rrd.py rec.rrd run.json [--bodies N]
+    python3 tools/verify_rrd.py rec.rrd run.json [--bodies N] [--allow-subset]
+
+or self-contained (what CI runs): for each scene (default: a built-in scene with squares, a disk,
+a rod and a fixed floor) and each engine (default kernel, rapier, rapier-f32), run `BIN run`
+and `BIN record` (default --every = snapshot_every) and verify the recording against the run:
+
+    python3 tools/verify_rrd.py --bin target/release/rapier-dem [--scene S.json ...] [--engines kernel,rapier]
 
 Checks, exit status 0 when all pass, 1 otherwise (2 on bad usage or unreadable input):
 1. `rerun rrd verify FILE` succeeds (the file decodes, every chunk is well formed).
@@ -109,31 +115,23 @@ def close(a: float, b: float) -> bool:
     return abs(a - b) <= REL * max(1.0, abs(b))
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("rrd", help="recording written by `rapier-dem record`")
-    ap.add_argument("run_json", help="output of `rapier-dem run` on the same scene and engine")
-    ap.add_argument("--bodies", type=int, default=None, help="expected number of bodies (default: from the run JSON)")
-    ap.add_argument("--allow-subset", action="store_true", help="do not require every run snapshot in the recording")
-    args = ap.parse_args()
-
+def verify(rrd: str, run_json: str, n_bodies: int | None = None, allow_subset: bool = False) -> list[str]:
+    """All failed checks of one recording against one run JSON (empty = pass)."""
     failures: list[str] = []
     try:
-        run = json.loads(Path(args.run_json).read_text())
-        snapshots = run["snapshots"]
+        snapshots = json.loads(Path(run_json).read_text())["snapshots"]
     except (OSError, ValueError, KeyError) as e:
-        print(f"verify_rrd: {args.run_json}: cannot read the run JSON: {e}", file=sys.stderr)
-        return 2
-    n_bodies = args.bodies if args.bodies is not None else len(snapshots[0]["bodies"])
+        return [f"{run_json}: cannot read the run JSON: {e}"]
+    if n_bodies is None:
+        n_bodies = len(snapshots[0]["bodies"]) if snapshots else 0
 
-    ok, msg = rrd_verify(args.rrd)
+    ok, msg = rrd_verify(rrd)
     if not ok:
         failures.append(f"`rerun rrd verify` failed: {msg}")
     try:
-        centers, scalars, times, (n_rec, n_bp) = read_recording(args.rrd)
+        centers, scalars, times, (n_rec, n_bp) = read_recording(rrd)
     except Exception as e:  # noqa: BLE001 - any reader error is a failed verification
-        print(f"verify_rrd: {args.rrd}: cannot read the recording: {e}", file=sys.stderr)
-        return 1
+        return failures + [f"{rrd}: cannot read the recording: {e}"]
     if n_rec != 1:
         failures.append(f"expected one recording store, found {n_rec}")
     if n_bp < 1:
@@ -145,15 +143,15 @@ def main() -> int:
             failures.append(f"step {step}: {c.shape[0]} centres, expected one per body ({n_bodies})")
 
     compared = 0
-    worst_pos = 0.0
+    worst = 0.0
     for snap in snapshots:
         step = int(snap["step"])
         if step not in centers:
-            if not args.allow_subset:
+            if not allow_subset:
                 failures.append(f"step {step} of the run is not in the recording")
             continue
         compared += 1
-        run_c = np.array([b["center"] for b in snap["bodies"]], dtype=np.float64)
+        run_c = np.array([b["center"] for b in snap["bodies"]], dtype=np.float64).reshape(-1, 2)
         rec_c = centers[step].astype(np.float64)
         if rec_c.shape != run_c.shape:
             failures.append(f"step {step}: centre array shape {rec_c.shape} vs run {run_c.shape}")
@@ -161,7 +159,7 @@ def main() -> int:
         ref32 = run_c.astype(np.float32).astype(np.float64)
         err = np.abs(rec_c - ref32)
         tol = EPS32 * np.maximum(1.0, np.abs(ref32))
-        worst_pos = max(worst_pos, float(np.max(err / tol)) if err.size else 0.0)
+        worst = max(worst, float(np.max(err / tol)) if err.size else 0.0)
         if np.any(err > tol):
             k = int(np.argmax(np.max(err - tol, axis=1)))
             failures.append(f"step {step}: body {k} centre {rec_c[k].tolist()} vs run {run_c[k].tolist()}")
@@ -182,12 +180,82 @@ def main() -> int:
             failures.append(f"step {step}: sim_time {t_ns} ns vs time {snap['time']}")
     if compared == 0:
         failures.append("no step in common between the recording and the run")
-
     print(
-        f"verify_rrd: rerun-sdk {rerun.__version__}: {args.rrd}: {len(centers)} frames, "
-        f"{compared} compared with {args.run_json}, {n_bodies} bodies, "
-        f"worst centre error {worst_pos:.2f} f32 ulps-of-scale"
+        f"verify_rrd: {rrd}: {len(centers)} frames, {compared} compared with {run_json}, "
+        f"{n_bodies} bodies, worst centre error {worst:.2f} × eps_f32·max(1, |x|)"
     )
+    return failures
+
+
+# A small scene with every shape kind (squares, a disk, a rod, a fixed floor), cohesive, with a
+# last step that is not a multiple of snapshot_every: used by --bin when no --scene is given.
+BUILTIN_SCENE = {
+    "params": {"c_n": 0.5, "c_t": 0.2, "mu": 0.3, "delta_ua": 0.5, "cutoff": 0.1, "k_n": 500.0, "k_na": 5.0},
+    "gravity": [0.0, -2.0],
+    "bodies": [
+        {"center": [-1.5, 0.75], "vertices": [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]],
+         "rounded_radius": 0.1, "mass": 1.0, "velocity": [0.3, -0.5], "omega": 0.7},
+        {"center": [0.0, 0.8], "theta": 0.3, "vertices": [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]],
+         "rounded_radius": 0.1, "mass": 1.0},
+        {"center": [1.5, 2.0], "theta": -0.4, "vertices": [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]],
+         "rounded_radius": 0.1, "mass": 1.0},
+        {"center": [-1.2, 2.3], "vertices": [[0.0, 0.0]], "rounded_radius": 0.4, "mass": 0.8, "type": 2},
+        {"center": [1.4, 0.7], "theta": 0.2, "vertices": [[-0.6, 0.0], [0.6, 0.0]], "rounded_radius": 0.15,
+         "mass": 0.5, "type": 2},
+        {"center": [0.0, -0.3], "vertices": [[-4.0, -0.2], [4.0, -0.2], [4.0, 0.2], [-4.0, 0.2]],
+         "rounded_radius": 0.1, "mass": 1.0, "fixed": True},
+    ],
+    "steps": 1003, "dt": 0.001, "snapshot_every": 100,
+}
+
+
+def self_contained(binary: str, scenes: list[str], engines: list[str]) -> list[str]:
+    """Runs `BIN run` and `BIN record` on each scene and engine, and verifies each recording."""
+    failures: list[str] = []
+    work = Path(tempfile.mkdtemp(prefix="verify-rrd-"))
+    if not scenes:
+        builtin = work / "builtin_scene.json"
+        builtin.write_text(json.dumps(BUILTIN_SCENE))
+        scenes = [str(builtin)]
+    for scene in scenes:
+        for engine in engines:
+            tag = f"{Path(scene).stem}-{engine}"
+            run_json, rrd = work / f"{tag}.json", work / f"{tag}.rrd"
+            with open(run_json, "w") as out:
+                p = subprocess.run([binary, "run", scene, "--engine", engine], stdout=out, stderr=subprocess.PIPE, text=True)
+            if p.returncode != 0:
+                failures.append(f"{tag}: `run` failed ({p.returncode}): {p.stderr.strip()}")
+                continue
+            p = subprocess.run([binary, "record", scene, "--engine", engine, "--out", str(rrd)],
+                               capture_output=True, text=True)
+            if p.returncode != 0:
+                failures.append(f"{tag}: `record` failed ({p.returncode}): {p.stderr.strip()}")
+                continue
+            failures += [f"{tag}: {f}" for f in verify(str(rrd), str(run_json))]
+    shutil.rmtree(work, ignore_errors=True)
+    return failures
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("rrd", nargs="?", help="recording written by `rapier-dem record`")
+    ap.add_argument("run_json", nargs="?", help="output of `rapier-dem run` on the same scene and engine")
+    ap.add_argument("--bodies", type=int, default=None, help="expected number of bodies (default: from the run JSON)")
+    ap.add_argument("--allow-subset", action="store_true", help="do not require every run snapshot in the recording")
+    ap.add_argument("--bin", help="self-contained mode: run and record with this rapier-dem binary, then verify")
+    ap.add_argument("--scene", action="append", default=[], help="scene for --bin (repeatable; default: a built-in scene)")
+    ap.add_argument("--engines", default="kernel,rapier,rapier-f32", help="engines for --bin (comma-separated)")
+    args = ap.parse_args()
+
+    print(f"verify_rrd: rerun-sdk {rerun.__version__}")
+    if args.bin:
+        if args.rrd or args.run_json:
+            ap.error("give either RRD RUN_JSON or --bin, not both")
+        failures = self_contained(args.bin, args.scene, [e for e in args.engines.split(",") if e])
+    elif args.rrd and args.run_json:
+        failures = verify(args.rrd, args.run_json, args.bodies, args.allow_subset)
+    else:
+        ap.error("give RRD RUN_JSON, or --bin BIN")
     for f in failures[:50]:
         print(f"FAIL: {f}")
     if len(failures) > 50:

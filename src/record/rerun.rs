@@ -19,6 +19,9 @@
 //! rec.finish()?;
 //! # Ok(()) }
 //! ```
+//! In a Rapier loop with a DEM stage: `SceneInfo::from_rapier_f64(&dem, &bodies, dt, text)` and
+//! one `recorder.log_rapier_f64(&mut dem, &bodies, gravity, dt)?` per snapshot (likewise
+//! `_f32`); a whole scene file: [`record_scene_file`] (the `record` verb).
 //!
 //! # What a recording holds
 //! Every entity holds all bodies as instances of one archetype (never one entity per body: the
@@ -949,7 +952,9 @@ impl Recorder {
         Ok(())
     }
 
-    /// Logs the current state of a kernel simulation (contacts if `sim.field.record_contacts`).
+    /// Logs the current state of a kernel simulation (contacts if `sim.field.record_contacts`
+    /// was on for the last step; turning it on only before the steps that are logged saves
+    /// the cost of collecting contact records at the others).
     pub fn log_simulation(&mut self, sim: &Simulation) -> Result<(), RecordError> {
         let mut buf = std::mem::take(&mut self.buffer);
         buf.fill_from_simulation(sim);
@@ -1157,6 +1162,20 @@ fn progress_bar(steps: u64, enabled: bool) -> indicatif::ProgressBar {
     bar
 }
 
+/// The kernel simulation of `run --engine kernel` (Richardson rotation), recording contacts.
+fn kernel_simulation(scene: &Scene, dt: f64, contacts: bool) -> Simulation {
+    let mut field = scene.force_field(scene.default_skin());
+    field.record_contacts = contacts;
+    Simulation::new(
+        scene.bodies.clone(),
+        &scene.states,
+        field,
+        dt,
+        scene.gravity,
+        RotationRule::Richardson,
+    )
+}
+
 /// Runs a scene as `rapier-dem run` does and records step 0, every `every` steps and the last
 /// step. The body centres are `bodies/centers`, one instance per body in input order.
 pub fn record_scene(
@@ -1181,18 +1200,12 @@ pub fn record_scene(
     let logged = |n: u64| n % every == 0 || n == spec.steps;
     match run.engine {
         Engine::Kernel => {
-            let mut field = scene.force_field(scene.default_skin());
-            field.record_contacts = run.options.contacts;
-            let mut sim = Simulation::new(
-                scene.bodies.clone(),
-                &scene.states,
-                field,
-                spec.dt,
-                scene.gravity,
-                RotationRule::Richardson,
-            );
+            let mut sim = kernel_simulation(scene, spec.dt, run.options.contacts);
             rec.log_simulation(&sim)?;
             for n in 1..=spec.steps {
+                // Contact records only for the force evaluations that are logged (the forces
+                // are the same either way; collecting records costs time).
+                sim.field.record_contacts = run.options.contacts && logged(n);
                 sim.step();
                 if logged(n) {
                     rec.log_simulation(&sim)?;
@@ -1236,7 +1249,9 @@ macro_rules! rapier_runner {
                 buf.compute_kinetic(&scene.bodies);
                 rec.log(&buf.frame())
             };
-            log(&mut world, rec)?;
+            // Frame 0 is the state as given, as `run` reports it (exact also in f32, whose
+            // Rapier state is rounded): the kernel's view of the scene before any step.
+            rec.log_simulation(&kernel_simulation(scene, spec.dt, rec.options.contacts))?;
             for n in 1..=spec.steps {
                 world.step().map_err(engine)?;
                 if logged(n) {
@@ -1312,6 +1327,9 @@ pub fn record_scene_file(path: &str, run: &RecordRun) -> Result<RecordSummary, R
     )
 }
 
+/// Values by entity path, then by step.
+pub type ByEntityStep<T> = BTreeMap<String, BTreeMap<i64, T>>;
+
 /// The content of a recording as read back by Rerun's own decoder (`re_log_encoding`): every
 /// `Points2D` position column and every `Scalars` series of the recording store, by step.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -1319,11 +1337,11 @@ pub struct RecordingContents {
     /// Entity paths of the recording store (with a leading `/`).
     pub entities: BTreeSet<String>,
     /// Temporal `Points2D` positions: entity → step → positions.
-    pub points: BTreeMap<String, BTreeMap<i64, Vec<[f32; 2]>>>,
+    pub points: ByEntityStep<Vec<[f32; 2]>>,
     /// `Scalars`: entity → step → value.
-    pub scalars: BTreeMap<String, BTreeMap<i64, f64>>,
-    /// `LineStrips2D` point counts per step: entity → step → strips.
-    pub strips: BTreeMap<String, BTreeMap<i64, Vec<Vec<[f32; 2]>>>>,
+    pub scalars: ByEntityStep<f64>,
+    /// `LineStrips2D` strips: entity → step → strips (points).
+    pub strips: ByEntityStep<Vec<Vec<[f32; 2]>>>,
     /// Static `TextDocument`s: entity → text.
     pub texts: BTreeMap<String, String>,
     /// `sim_time` (ns) of each step.
@@ -1444,6 +1462,7 @@ pub fn read_recording(path: impl AsRef<Path>) -> Result<RecordingContents, Recor
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rerun::external::arrow::array::Array as _;
     use rerun::Loggable as _;
 
     #[test]
