@@ -323,7 +323,8 @@ impl ForceField {
         f.energy = 0.0;
         f.contacts.clear();
         let pairs = self.neighbors.pairs();
-        self.results.clear();
+        // Every entry is overwritten by its pair (work only by the corrected law, the only
+        // one that reads it), so the buffer is only resized, never cleared.
         self.results.resize(pairs.len(), PairOut::default());
         let nchunks = pairs.len().div_ceil(CHUNK);
         if self.chunks.len() < nchunks {
