@@ -74,7 +74,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     #[cfg(feature = "rerun")]
     let mut rec = {
-        let out = if history { "recordings/slope.rrd" } else { "recordings/slope_no_history.rrd" };
+        let out = if history {
+            "recordings/slope.rrd"
+        } else {
+            "recordings/slope_no_history.rrd"
+        };
         let title = if history {
             "slope: a pile on a slope below the friction angle, friction history on"
         } else {

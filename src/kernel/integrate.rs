@@ -129,7 +129,9 @@ impl Simulation {
     /// KE + PE + gravity's potential − w_ja − w_diss: conserved by the corrected law up to
     /// O(dt²) (PE is the pair energy).
     pub fn conserved_energy(&self) -> f64 {
-        self.kinetic_energy() + self.energy + self.gravity_energy() - self.work.w_ja - self.work.w_diss
+        self.kinetic_energy() + self.energy + self.gravity_energy()
+            - self.work.w_ja
+            - self.work.w_diss
     }
 
     /// Steps taken so far.
