@@ -305,8 +305,31 @@ pub fn bench(
     let n = scene.bodies.len();
     let mem_before = peak_memory_bytes().unwrap_or(0);
     let mut pair_evals = 0u64;
+    #[allow(unused_mut)] // only the Rapier engines fill it
     let mut split: Option<[Duration; 3]> = None;
-    let start = Instant::now();
+    // The same timed loop for both Rapier precisions (the plugin is one source per precision).
+    #[cfg(any(feature = "f64", feature = "f32"))]
+    macro_rules! bench_rapier {
+        ($precision:ident) => {{
+            let settings = crate::rapier::DemSettings {
+                threads,
+                ..Default::default()
+            };
+            let mut world = crate::rapier::$precision::SceneWorld::new(&scene, spec.dt, settings)
+                .map_err(|e| rapier_error(path, e))?;
+            let mut parts = [Duration::ZERO; 3];
+            let t0 = Instant::now();
+            for _ in 0..steps {
+                let t = world.step_timed().map_err(|e| rapier_error(path, e))?;
+                for (sum, part) in parts.iter_mut().zip(t) {
+                    *sum += part;
+                }
+                pair_evals += world.stage.candidate_pairs().len() as u64;
+            }
+            split = Some(parts);
+            t0.elapsed()
+        }};
+    }
     let elapsed = match engine {
         Engine::Kernel => {
             let mut sim = scene.simulation(spec.dt, RotationRule::Richardson);
@@ -320,43 +343,11 @@ pub fn bench(
         }
         #[cfg(feature = "f64")]
         Engine::Rapier => {
-            let settings = crate::rapier::DemSettings {
-                threads,
-                ..Default::default()
-            };
-            let mut world = crate::rapier::f64::SceneWorld::new(&scene, spec.dt, settings)
-                .map_err(|e| rapier_error(path, e))?;
-            let mut parts = [Duration::ZERO; 3];
-            let t0 = Instant::now();
-            for _ in 0..steps {
-                let t = world.step_timed().map_err(|e| rapier_error(path, e))?;
-                for k in 0..3 {
-                    parts[k] += t[k];
-                }
-                pair_evals += world.stage.candidate_pairs().len() as u64;
-            }
-            split = Some(parts);
-            t0.elapsed()
+            bench_rapier!(f64)
         }
         #[cfg(feature = "f32")]
         Engine::RapierF32 => {
-            let settings = crate::rapier::DemSettings {
-                threads,
-                ..Default::default()
-            };
-            let mut world = crate::rapier::f32::SceneWorld::new(&scene, spec.dt, settings)
-                .map_err(|e| rapier_error(path, e))?;
-            let mut parts = [Duration::ZERO; 3];
-            let t0 = Instant::now();
-            for _ in 0..steps {
-                let t = world.step_timed().map_err(|e| rapier_error(path, e))?;
-                for k in 0..3 {
-                    parts[k] += t[k];
-                }
-                pair_evals += world.stage.candidate_pairs().len() as u64;
-            }
-            split = Some(parts);
-            t0.elapsed()
+            bench_rapier!(f32)
         }
         #[allow(unreachable_patterns)]
         _ => {
@@ -365,7 +356,6 @@ pub fn bench(
             ))
         }
     };
-    let _ = start;
     let secs = elapsed.as_secs_f64().max(1e-12);
     let peak = peak_memory_bytes();
     let mut out = String::new();

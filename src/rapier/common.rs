@@ -127,6 +127,7 @@ impl DemEnergies {
 }
 
 // The rotation rules are the kernel's own, so both engines turn bodies identically.
+#[cfg(any(feature = "f64", feature = "f32"))]
 pub(crate) use crate::kernel::integrate::{
     half_rotor, richardson as richardson_step, rot_of_rotor, unwrap_angle,
 };
