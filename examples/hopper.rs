@@ -106,7 +106,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     let mut ccd = CCDSolver::new();
 
     // RECORDING (feature `rerun`): every grain as one instance of one entity, every
-    // 100 steps, to recordings/hopper.rrd.
+    // 250 steps, to recordings/hopper.rrd.
     #[cfg(feature = "rerun")]
     let mut recorder = rapier_dem::record::rerun::Recorder::create(
         "recordings/hopper.rrd",
@@ -142,7 +142,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             &(),
         )?;
         #[cfg(feature = "rerun")]
-        if n % 100 == 0 || n == steps {
+        if n % 250 == 0 || n == steps {
             recorder.log_rapier_f64(&mut dem, &bodies, gravity, params.dt)?;
         }
         if n % every == 0 || n == steps {
