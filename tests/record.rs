@@ -10,6 +10,7 @@ use rapier_dem::record::rerun::{
     read_recording, record_scene, RecordError, RecordRun, Recorder, RecordingContents,
     ENTITY_CENTERS, ENTITY_CONTACT_FORCES, ENTITY_DISKS, ENTITY_KE_ROT, ENTITY_KE_TRANS,
     ENTITY_NUM_CONTACTS, ENTITY_OUTLINES, ENTITY_PE, ENTITY_TOTAL, ENTITY_VELOCITIES, ENTITY_WALLS,
+    ENTITY_WORK_DISS, ENTITY_WORK_JA,
 };
 use rapier_dem::record::{Frame, SceneInfo};
 use rapier_dem::scene::Scene;
@@ -90,6 +91,23 @@ fn check_against(rec: &RecordingContents, run: &RunOutput, n_bodies: usize) {
         );
         assert_eq!(pe, s.pe, "step {step}: pe");
         assert!((total - (s.ke + s.pe)).abs() <= 1e-12 * total.abs().max(1.0));
+        // The corrected law's work tallies (this scene uses the default law).
+        let (w_ja, w_diss) = (
+            s.w_ja.expect("w_ja in run"),
+            s.w_diss.expect("w_diss in run"),
+        );
+        let (r_ja, r_diss) = (
+            rec.scalar(ENTITY_WORK_JA, step).expect("work_ja"),
+            rec.scalar(ENTITY_WORK_DISS, step).expect("work_diss"),
+        );
+        assert!(
+            (r_ja - w_ja).abs() <= 1e-12 * w_ja.abs().max(1.0),
+            "step {step}: w_ja {r_ja} vs {w_ja}"
+        );
+        assert!(
+            (r_diss - w_diss).abs() <= 1e-12 * w_diss.abs().max(1.0),
+            "step {step}: w_diss {r_diss} vs {w_diss}"
+        );
         let t_ns = rec.sim_time_ns.get(&step).copied().expect("sim_time");
         assert_eq!(t_ns, (s.time * 1e9).round() as i64, "step {step}: sim_time");
     }
@@ -211,6 +229,8 @@ fn recorder_api_logs_plain_frames() {
             kinetic_translational: 1.0,
             kinetic_rotational: 0.5,
             pair_energy: -0.25,
+            work_ja: 0.0,
+            work_diss: 0.0,
         };
         rec.log(&frame).unwrap();
     }
@@ -225,6 +245,8 @@ fn recorder_api_logs_plain_frames() {
             kinetic_translational: 0.0,
             kinetic_rotational: 0.0,
             pair_energy: 0.0,
+            work_ja: 0.0,
+            work_diss: 0.0,
         }
     };
     assert!(matches!(

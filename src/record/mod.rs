@@ -35,6 +35,11 @@ pub struct Frame<'a> {
     pub kinetic_rotational: f64,
     /// Pair potential energy.
     pub pair_energy: f64,
+    /// Work of the j_a excess of the cohesive force since the start (corrected law; 0 for
+    /// `lammps-2025`, which has no work tallies).
+    pub work_ja: f64,
+    /// Work of damping and friction since the start (corrected law; 0 for `lammps-2025`).
+    pub work_diss: f64,
 }
 
 impl Frame<'_> {
@@ -147,6 +152,10 @@ pub struct FrameBuffer {
     pub kinetic_rotational: f64,
     /// Pair potential energy.
     pub pair_energy: f64,
+    /// Work of the j_a excess (see [`Frame::work_ja`]).
+    pub work_ja: f64,
+    /// Work of damping and friction (see [`Frame::work_diss`]).
+    pub work_diss: f64,
 }
 
 impl FrameBuffer {
@@ -164,6 +173,8 @@ impl FrameBuffer {
         self.kinetic_translational = t;
         self.kinetic_rotational = r;
         self.pair_energy = sim.pair_energy();
+        self.work_ja = sim.work_ja();
+        self.work_diss = sim.work_diss();
     }
 
     /// Sets the kinetic energies from masses and moments of inertia (non-fixed bodies only),
@@ -193,6 +204,8 @@ impl FrameBuffer {
             kinetic_translational: self.kinetic_translational,
             kinetic_rotational: self.kinetic_rotational,
             pair_energy: self.pair_energy,
+            work_ja: self.work_ja,
+            work_diss: self.work_diss,
         }
     }
 }

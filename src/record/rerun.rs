@@ -37,7 +37,7 @@
 //! | `bodies/velocities` | `Arrows2D` | origins, vectors | every body in input order, vector = velocity × velocity scale |
 //! | `contacts/forces` | `Arrows2D` | origins, vectors, colours | applied interactions: origin = contact point (the middle of the gap between the two rounded surfaces), vector = force on the first body × force scale; colour by regime: repulsive overlap (separation < 0, orange) or cohesive zone (separation ≥ 0, blue) |
 //! | `walls/outlines`, `walls/disks` | `LineStrips2D`, `Points2D` | static | fixed bodies (they never move), grey |
-//! | `energy/kinetic_translational`, `energy/kinetic_rotational`, `energy/pair`, `energy/total` | `Scalars` | one value | one series each |
+//! | `energy/kinetic_translational`, `energy/kinetic_rotational`, `energy/pair`, `energy/total`, `energy/work_ja`, `energy/work_diss` (corrected law; 0 for `lammps-2025`) | `Scalars` | one value | one series each |
 //! | `stats/contacts`, `stats/max_overlap` | `Scalars` | one value | number of applied interactions, largest overlap |
 //! | `scales/velocity`, `scales/force` | `Scalars` | one value | the arrow scales of the frame ([`auto_scale`] unless set) |
 //! | `bodies`, `contacts`, `walls` | `Transform3D` | static | scale (1, −1, 1): Rerun's 2D view draws y downwards, the flip draws y upwards (the logged positions are the simulation's) |
@@ -97,6 +97,10 @@ pub const ENTITY_KE_ROT: &str = "energy/kinetic_rotational";
 pub const ENTITY_PE: &str = "energy/pair";
 /// Total energy series.
 pub const ENTITY_TOTAL: &str = "energy/total";
+/// Work of the j_a excess series (corrected law).
+pub const ENTITY_WORK_JA: &str = "energy/work_ja";
+/// Work of damping and friction series (corrected law).
+pub const ENTITY_WORK_DISS: &str = "energy/work_diss";
 /// Number of applied interactions series.
 pub const ENTITY_NUM_CONTACTS: &str = "stats/contacts";
 /// Largest overlap series.
@@ -107,11 +111,17 @@ pub const ENTITY_VELOCITY_SCALE: &str = "scales/velocity";
 pub const ENTITY_FORCE_SCALE: &str = "scales/force";
 
 /// The scalar series, in the order of [`Recorder`]'s buffers.
-const SERIES: [(&str, &str, u32); 8] = [
+const SERIES: [(&str, &str, u32); 10] = [
     (ENTITY_KE_TRANS, "kinetic (translational)", 0xE6_55_1E_FF),
     (ENTITY_KE_ROT, "kinetic (rotational)", 0xF2_B1_34_FF),
     (ENTITY_PE, "pair potential", 0x2E_86_C1_FF),
     (ENTITY_TOTAL, "total", 0x1D_1D_1D_FF),
+    (ENTITY_WORK_JA, "work of j_a", 0x8E_44_AD_FF),
+    (
+        ENTITY_WORK_DISS,
+        "work of damping + friction",
+        0x7F_8C_8D_FF,
+    ),
     (ENTITY_NUM_CONTACTS, "contacts", 0x6C_3F_A8_FF),
     (ENTITY_MAX_OVERLAP, "max overlap", 0xC0_39_2B_FF),
     (ENTITY_VELOCITY_SCALE, "velocity arrow scale", 0x2C_A0_2C_FF),
@@ -314,7 +324,7 @@ pub fn auto_scale(current: Option<f64>, max: f64, size: f64) -> Option<f64> {
 struct ScalarColumns {
     steps: Vec<i64>,
     times: Vec<f64>,
-    values: [Vec<f64>; 8],
+    values: [Vec<f64>; 10],
 }
 
 /// Writes a Rerun recording of a run, one [`Frame`] per snapshot.
@@ -912,6 +922,8 @@ impl Recorder {
             frame.kinetic_rotational,
             frame.pair_energy,
             frame.total_energy(),
+            frame.work_ja,
+            frame.work_diss,
             frame.num_contacts() as f64,
             frame.max_overlap(),
             self.velocity_scale.unwrap_or(1.0),
@@ -1044,6 +1056,7 @@ macro_rules! rapier_adapter {
                 self.contacts.clear();
                 self.contacts.extend_from_slice(stage.contact_records());
                 self.pair_energy = stage.pair_energy();
+                (self.work_ja, self.work_diss) = stage.work();
                 self.compute_kinetic((0..stage.len()).filter_map(|k| stage.body(k)));
                 Ok(())
             }
