@@ -138,8 +138,10 @@ struct PairOut {
     work: PairWork,
 }
 
-/// Scratch and outputs of one chunk of pairs, reused across evaluations.
+/// Scratch and outputs of one chunk of pairs, reused across evaluations. Aligned to its own
+/// cache lines: threads write the lengths of these vectors for every pair.
 #[derive(Debug, Clone, Default)]
+#[repr(align(128))]
 struct Chunk {
     lammps: PairScratch,
     fraige: FraigeScratch,
