@@ -245,7 +245,11 @@ impl Scene {
         if !value.is_object() {
             return Err(parse("document", "a scene must be a JSON object".into()));
         }
-        let raw: SceneFile = serde_path_to_error::deserialize(value).map_err(|e| {
+        // Deserialise from the text itself (not the parsed value), so that duplicate keys
+        // are refused too and messages keep their line and column.
+        drop(value);
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let raw: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
             SceneError::Parse {
                 file: file.to_string(),

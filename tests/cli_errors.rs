@@ -119,6 +119,15 @@ fn malformed_documents() {
 }
 
 #[test]
+fn duplicate_keys_are_refused() {
+    let text = base()
+        .to_string()
+        .replacen("\"steps\":10", "\"steps\":10,\"steps\":20", 1);
+    assert!(text.contains("\"steps\":20"), "{text}");
+    refused_text("run", &text, "duplicate field `steps`");
+}
+
+#[test]
 fn missing_file() {
     let out = Command::new(env!("CARGO_BIN_EXE_rapier-dem"))
         .args(["forces", "/nonexistent/scene.json"])
