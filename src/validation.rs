@@ -51,6 +51,21 @@ fn simulation(
     Simulation::new(bodies, states, field, dt, gravity, RotationRule::Richardson)
 }
 
+/// Two bodies on the x axis at ±`x`, the left one moving at +`v`, the right one at −`v`.
+fn head_on(x: f64, v: f64) -> Vec<BodyState> {
+    let at = |x: f64, v: f64| BodyState {
+        center: Vector2::new(x, 0.0),
+        velocity: Vector2::new(v, 0.0),
+        ..Default::default()
+    };
+    vec![at(-x, v), at(x, -v)]
+}
+
+/// A unit-mass body of `shape`.
+fn unit_body(shape: Result<RoundedPolygon, crate::kernel::ShapeError>) -> Body {
+    Body::new(shape.expect("valid shape"), 1.0).expect("valid body")
+}
+
 /// Closed-form restitution of a linear spring–dashpot: e = exp(−πη/√(1−η²)),
 /// η = c/(2√(k·m*)), and the contact time π/(√(k/m*)·√(1−η²)).
 pub fn damped_oscillator(k: f64, c: f64, m_eff: f64) -> (f64, f64) {
@@ -115,19 +130,8 @@ fn run_impact(
 /// cohesion, cutoff 0): restitution and contact time against the damped oscillator.
 pub fn disk_impact(c_n: f64) -> Impact {
     let k_n = 1e4;
-    let d = || Body::new(RoundedPolygon::disk(0.5).expect("disk"), 1.0).expect("body");
-    let states = vec![
-        BodyState {
-            center: Vector2::new(-0.505, 0.0),
-            velocity: Vector2::new(0.5, 0.0),
-            ..Default::default()
-        },
-        BodyState {
-            center: Vector2::new(0.505, 0.0),
-            velocity: Vector2::new(-0.5, 0.0),
-            ..Default::default()
-        },
-    ];
+    let d = || unit_body(RoundedPolygon::disk(0.5));
+    let states = head_on(0.505, 0.5);
     let (e, tc) = run_impact(vec![d(), d()], states, style(c_n, 0.0, 0.0, 0.0), k_n, 1e-5);
     let (e_th, tc_th) = damped_oscillator(k_n, c_n, 0.5);
     Impact {
@@ -143,25 +147,8 @@ pub fn disk_impact(c_n: f64) -> Impact {
 /// closed form uses stiffness 2·k_n and damping 2·c_n.
 pub fn square_impact(c_n: f64) -> Impact {
     let k_n = 1e4;
-    let sq = || {
-        Body::new(
-            RoundedPolygon::rectangle(1.0, 1.0, 0.05).expect("square"),
-            1.0,
-        )
-        .expect("body")
-    };
-    let states = vec![
-        BodyState {
-            center: Vector2::new(-0.555, 0.0),
-            velocity: Vector2::new(0.5, 0.0),
-            ..Default::default()
-        },
-        BodyState {
-            center: Vector2::new(0.555, 0.0),
-            velocity: Vector2::new(-0.5, 0.0),
-            ..Default::default()
-        },
-    ];
+    let sq = || unit_body(RoundedPolygon::rectangle(1.0, 1.0, 0.05));
+    let states = head_on(0.555, 0.5);
     let (e, tc) = run_impact(
         vec![sq(), sq()],
         states,
@@ -194,19 +181,8 @@ pub struct CohesiveRest {
 /// repulsion balances the cohesion.
 pub fn cohesive_rest() -> CohesiveRest {
     let (k_n, k_na, rc) = (1000.0, 50.0, 0.1);
-    let d = || Body::new(RoundedPolygon::disk(0.5).expect("disk"), 1.0).expect("body");
-    let states = vec![
-        BodyState {
-            center: Vector2::new(-0.525, 0.0),
-            velocity: Vector2::new(0.1, 0.0),
-            ..Default::default()
-        },
-        BodyState {
-            center: Vector2::new(0.525, 0.0),
-            velocity: Vector2::new(-0.1, 0.0),
-            ..Default::default()
-        },
-    ];
+    let d = || unit_body(RoundedPolygon::disk(0.5));
+    let states = head_on(0.525, 0.1);
     let mut sim = simulation(
         vec![d(), d()],
         &states,
@@ -237,19 +213,8 @@ pub fn cohesive_capture(factor: f64) -> (bool, f64) {
     let (k_n, k_na, rc) = (1000.0, 50.0, 0.1);
     let depth = 0.5 * k_na * (0.5 * rc) * (0.5 * rc);
     let v = factor * (2.0 * depth / 0.5f64).sqrt();
-    let d = || Body::new(RoundedPolygon::disk(0.5).expect("disk"), 1.0).expect("body");
-    let states = vec![
-        BodyState {
-            center: Vector2::new(-0.5 - 0.25 * rc, 0.0),
-            velocity: Vector2::new(-0.5 * v, 0.0),
-            ..Default::default()
-        },
-        BodyState {
-            center: Vector2::new(0.5 + 0.25 * rc, 0.0),
-            velocity: Vector2::new(0.5 * v, 0.0),
-            ..Default::default()
-        },
-    ];
+    let d = || unit_body(RoundedPolygon::disk(0.5));
+    let states = head_on(0.5 + 0.25 * rc, -0.5 * v);
     let mut sim = simulation(
         vec![d(), d()],
         &states,
@@ -296,12 +261,7 @@ pub enum Slider {
 /// quarter settles, the acceleration is measured over the rest).
 pub fn incline(theta: f64, mu: f64, history: bool, slider: Slider, steps: usize) -> Incline {
     let k_n = 1e5;
-    let ramp = Body::new(
-        RoundedPolygon::rectangle(40.0, 1.0, 0.05).expect("ramp"),
-        1.0,
-    )
-    .expect("body")
-    .fixed(true);
+    let ramp = unit_body(RoundedPolygon::rectangle(40.0, 1.0, 0.05)).fixed(true);
     let (shape, half, contacts) = match slider {
         Slider::Square => (
             RoundedPolygon::rectangle(1.0, 1.0, 0.05).expect("square"),
@@ -385,25 +345,8 @@ pub struct EnergyAudit {
 /// Two cohesive squares bound face to face (two contacts 1 apart, delta_ua 0.2, so
 /// j_a = 2.5), no damping and no friction, for `steps` steps of `dt`.
 pub fn energy_audit_squares(dt: f64, steps: usize) -> EnergyAudit {
-    let sq = || {
-        Body::new(
-            RoundedPolygon::rectangle(1.0, 1.0, 0.05).expect("square"),
-            1.0,
-        )
-        .expect("body")
-    };
-    let states = vec![
-        BodyState {
-            center: Vector2::new(-0.56, 0.0),
-            velocity: Vector2::new(0.05, 0.0),
-            ..Default::default()
-        },
-        BodyState {
-            center: Vector2::new(0.56, 0.0),
-            velocity: Vector2::new(-0.05, 0.0),
-            ..Default::default()
-        },
-    ];
+    let sq = || unit_body(RoundedPolygon::rectangle(1.0, 1.0, 0.05));
+    let states = head_on(0.56, 0.05);
     let st = PairStyle {
         c_n: 0.0,
         c_t: 0.0,
@@ -429,7 +372,7 @@ pub fn energy_audit_squares(dt: f64, steps: usize) -> EnergyAudit {
 /// A cluster of 12 cohesive disks (contacts forming and breaking at the cutoff), no damping.
 pub fn energy_audit_disks(dt: f64, steps: usize) -> EnergyAudit {
     let bodies: Vec<Body> = (0..12)
-        .map(|_| Body::new(RoundedPolygon::disk(0.5).expect("disk"), 1.0).expect("body"))
+        .map(|_| unit_body(RoundedPolygon::disk(0.5)))
         .collect();
     // Small deterministic velocities.
     let states: Vec<BodyState> = (0..12)

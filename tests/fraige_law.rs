@@ -6,34 +6,9 @@ mod common;
 use common::Rng;
 use nalgebra::Vector2;
 use rapier_dem::kernel::{
-    Body, BodyState, CoeffTable, ForceField, Model, PairCoeff, PairStyle, Pose, RoundedPolygon,
-    Twist,
+    Body, BodyState, CoeffTable, ForceField, Model, PairCoeff, PairStyle, Pose, Twist,
 };
 use rapier_dem::validation::{self, Slider};
-
-fn shape(rng: &mut Rng, kind: usize) -> RoundedPolygon {
-    let rr = rng.range(0.05, 0.3);
-    match kind % 5 {
-        0 => RoundedPolygon::disk(rng.range(0.2, 0.6)).unwrap(),
-        1 => RoundedPolygon::rod(rng.range(0.4, 1.2), rr).unwrap(),
-        2 => RoundedPolygon::regular(3 + rng.below(4), rng.range(0.3, 0.6), rr).unwrap(),
-        3 => RoundedPolygon::rectangle(rng.range(0.4, 1.0), rng.range(0.4, 1.0), rr).unwrap(),
-        _ => {
-            let n = 3 + rng.below(5);
-            let mut a: Vec<f64> = (0..n)
-                .map(|k| (k as f64 + rng.range(0.1, 0.9)) * std::f64::consts::TAU / n as f64)
-                .collect();
-            a.sort_by(|x, y| x.partial_cmp(y).unwrap());
-            RoundedPolygon::new(
-                a.iter()
-                    .map(|t| Vector2::new(0.5 * t.cos(), 0.4 * t.sin()))
-                    .collect(),
-                rr,
-            )
-            .unwrap()
-        }
-    }
-}
 
 fn style(c_n: f64, c_t: f64, mu: f64, cutoff: f64) -> PairStyle {
     PairStyle {
@@ -66,7 +41,13 @@ fn newton_third_law_and_angular_momentum_balance_exactly() {
         let mut bodies = vec![];
         let mut states = vec![];
         for k in 0..n {
-            bodies.push(Body::new(shape(&mut rng, k + round), rng.range(0.5, 2.0)).unwrap());
+            bodies.push(
+                Body::new(
+                    common::random_shape(&mut rng, (k + round) % 5),
+                    rng.range(0.5, 2.0),
+                )
+                .unwrap(),
+            );
             states.push(BodyState {
                 center: Vector2::new(
                     (k % 7) as f64 * 0.9 + rng.range(-0.2, 0.2),
@@ -113,7 +94,7 @@ fn finite_forces_for_any_overlap() {
     // Concentric and fully embedded bodies of every kind.
     let mut rng = Rng(5);
     let bodies: Vec<Body> = (0..5)
-        .map(|k| Body::new(shape(&mut rng, k), 1.0).unwrap())
+        .map(|k| Body::new(common::random_shape(&mut rng, k % 5), 1.0).unwrap())
         .collect();
     let states = vec![BodyState::default(); 5];
     let mut ff = field(&bodies, &states, style(1.0, 1.0, 0.5, 0.1), 100.0, 1.0);

@@ -11,32 +11,6 @@ use rapier_dem::kernel::{
     RoundedPolygon, Simulation, Twist,
 };
 
-fn random_shape(rng: &mut Rng) -> RoundedPolygon {
-    let rr = rng.range(0.05, 0.3);
-    match rng.below(6) {
-        0 => RoundedPolygon::disk(rng.range(0.2, 0.6)).unwrap(),
-        1 => RoundedPolygon::rod(rng.range(0.4, 1.2), rr).unwrap(),
-        2 => RoundedPolygon::regular(3 + rng.below(4), rng.range(0.3, 0.6), rr).unwrap(),
-        3 => RoundedPolygon::rectangle(rng.range(0.4, 1.0), rng.range(0.4, 1.0), rr).unwrap(),
-        _ => {
-            // irregular convex: sorted random angles on an ellipse
-            let n = 3 + rng.below(5);
-            let mut a: Vec<f64> = (0..n)
-                .map(|k| (k as f64 + rng.range(0.1, 0.9)) * std::f64::consts::TAU / n as f64)
-                .collect();
-            a.sort_by(|x, y| x.partial_cmp(y).unwrap());
-            let (ax, ay) = (rng.range(0.3, 0.6), rng.range(0.3, 0.6));
-            RoundedPolygon::new(
-                a.iter()
-                    .map(|t| Vector2::new(ax * t.cos(), ay * t.sin()))
-                    .collect(),
-                rr,
-            )
-            .unwrap()
-        }
-    }
-}
-
 /// A dense random packing: bodies on a jittered grid of pitch ~1, overlapping and cohesive.
 fn random_scene(seed: u64, n: usize) -> (Vec<Body>, Vec<BodyState>, PairStyle, CoeffTable) {
     let mut rng = Rng(seed);
@@ -44,7 +18,8 @@ fn random_scene(seed: u64, n: usize) -> (Vec<Body>, Vec<BodyState>, PairStyle, C
     let mut bodies = vec![];
     let mut states = vec![];
     for k in 0..n {
-        let shape = random_shape(&mut rng);
+        let kind = rng.below(6);
+        let shape = common::random_shape(&mut rng, kind);
         let mass = rng.range(0.5, 2.0);
         let body = Body::new(shape, mass)
             .unwrap()

@@ -3,7 +3,9 @@
 
 use std::path::PathBuf;
 
+use nalgebra::Vector2;
 use rapier_dem::cli::{ForcesOutput, RunOutput};
+use rapier_dem::kernel::RoundedPolygon;
 use rapier_dem::scene::Scene;
 use serde_json::Value;
 
@@ -143,5 +145,33 @@ impl Rng {
     /// Uniform integer in [0, n).
     pub fn below(&mut self, n: usize) -> usize {
         (self.next_u64() % n as u64) as usize
+    }
+}
+
+/// A random shape of kind `kind`: 0 disk, 1 rod, 2 regular 3- to 6-gon, 3 rectangle, else an
+/// irregular strictly convex polygon (sorted random angles on a random ellipse).
+pub fn random_shape(rng: &mut Rng, kind: usize) -> RoundedPolygon {
+    let rr = rng.range(0.05, 0.3);
+    match kind {
+        0 => RoundedPolygon::disk(rng.range(0.2, 0.6)).unwrap(),
+        1 => RoundedPolygon::rod(rng.range(0.4, 1.2), rr).unwrap(),
+        2 => RoundedPolygon::regular(3 + rng.below(4), rng.range(0.3, 0.6), rr).unwrap(),
+        3 => RoundedPolygon::rectangle(rng.range(0.4, 1.0), rng.range(0.4, 1.0), rr).unwrap(),
+        _ => {
+            // irregular convex: sorted random angles on an ellipse
+            let n = 3 + rng.below(5);
+            let mut a: Vec<f64> = (0..n)
+                .map(|k| (k as f64 + rng.range(0.1, 0.9)) * std::f64::consts::TAU / n as f64)
+                .collect();
+            a.sort_by(|x, y| x.partial_cmp(y).unwrap());
+            let (ax, ay) = (rng.range(0.3, 0.6), rng.range(0.3, 0.6));
+            RoundedPolygon::new(
+                a.iter()
+                    .map(|t| Vector2::new(ax * t.cos(), ay * t.sin()))
+                    .collect(),
+                rr,
+            )
+            .unwrap()
+        }
     }
 }
