@@ -1111,6 +1111,9 @@ impl SceneWorld {
     pub fn step_timed(
         &mut self,
     ) -> Result<[std::time::Duration; 3], DemError> {
+        if !(self.params.dt.is_finite() && self.params.dt > 0.0) {
+            return Err(DemError::BadTimeStep(to64(self.params.dt)));
+        }
         let t0 = std::time::Instant::now();
         self.stage.prepare_step(&mut self.bodies, self.gravity)?;
         let t1 = std::time::Instant::now();
@@ -1138,22 +1141,7 @@ impl SceneWorld {
 
     /// One DEM step through Rapier (force stage, pipeline step, rotation update).
     pub fn step(&mut self) -> Result<(), DemError> {
-        self.stage.step(
-            &mut self.pipeline,
-            self.gravity,
-            &self.params,
-            &mut self.islands,
-            &mut self.broad_phase,
-            &mut self.narrow_phase,
-            &mut self.bodies,
-            &mut self.colliders,
-            &mut self.impulse_joints,
-            &mut self.multibody_joints,
-            &mut self.soft_bodies,
-            &mut self.ccd,
-            &(),
-            &(),
-        )
+        self.step_timed().map(|_| ())
     }
 
     /// Synchronised states of all grains (evaluates the forces of the current state).
