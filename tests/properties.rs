@@ -287,7 +287,8 @@ fn json_forces_match_the_field() {
 #[cfg(feature = "parallel")]
 fn results_are_bitwise_identical_for_any_thread_count() {
     // Enough bodies for several work chunks; both laws, friction history on the corrected one.
-    let (b, s, style, c) = random_scene(31, 1600);
+    // 4,500 bodies: several blocks of the parallel per-body loops as well.
+    let (b, s, style, c) = random_scene(31, 4500);
     for model in [Model::Lammps2025, Model::Fraige] {
         let run = |threads: usize| {
             let thetas: Vec<f64> = s.iter().map(|x| x.theta).collect();
@@ -313,16 +314,19 @@ fn results_are_bitwise_identical_for_any_thread_count() {
             (sim.states(), sim.pair_energy().to_bits(), contacts, springs)
         };
         let (a, e1, c1, h1) = run(1);
-        let (bb, e2, c2, h2) = run(2);
-        assert!(c1 > 1000, "{model:?}: {c1} contacts");
-        if model == Model::Fraige {
-            assert!(h1 > 100, "springs {h1}");
-        }
-        assert_eq!((e1, c1, h1), (e2, c2, h2), "{model:?}");
-        for (x, y) in a.iter().zip(&bb) {
-            assert_eq!(x.center.x.to_bits(), y.center.x.to_bits());
-            assert_eq!(x.center.y.to_bits(), y.center.y.to_bits());
-            assert_eq!(x.omega.to_bits(), y.omega.to_bits());
+        for threads in [2, 3] {
+            let (bb, e2, c2, h2) = run(threads);
+            assert!(c1 > 1000, "{model:?}: {c1} contacts");
+            if model == Model::Fraige {
+                assert!(h1 > 100, "springs {h1}");
+            }
+            assert_eq!((e1, c1, h1), (e2, c2, h2), "{model:?}");
+            for (x, y) in a.iter().zip(&bb) {
+                assert_eq!(x.center.x.to_bits(), y.center.x.to_bits());
+                assert_eq!(x.center.y.to_bits(), y.center.y.to_bits());
+                assert_eq!(x.theta.to_bits(), y.theta.to_bits());
+                assert_eq!(x.omega.to_bits(), y.omega.to_bits());
+            }
         }
     }
 }

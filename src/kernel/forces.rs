@@ -6,7 +6,7 @@ use super::body::{rotate_vertex, Body, Pose, Twist};
 use super::contact::ContactRecord;
 use super::contact::{ContactKind, EdgeGeom};
 use super::fraige::{self, AppliedContact, FraigeScratch, HistoryParams, HistoryStore, PairWork};
-use super::lammps2025::{self, PairBody, PairScratch};
+use super::lammps2025::{self, PairBody, PairResult, PairScratch};
 use super::neighbor::VerletList;
 use super::params::{CoeffTable, FrictionHistory, Model, PairStyle};
 
@@ -62,6 +62,11 @@ impl WorkTally {
         mobile: impl Fn(usize) -> bool,
     ) {
         let n = forces.force.len();
+        if forces.ja_force.is_empty() && forces.diss_force.is_empty() {
+            // A law without non-conservative tallies (the 2025 law): no work, nothing to keep.
+            self.prev.clear();
+            return;
+        }
         self.prev.resize(n, [0.0; 6]);
         for (k, t) in twists.iter().enumerate().take(n) {
             let now = nc_loads(forces, k);
@@ -108,6 +113,8 @@ pub struct ForceField {
     pub history_dt: f64,
     rounded: Vec<f64>,
     enclosing: Vec<f64>,
+    /// The laws' centre-based reach (`PairBody::bounding`), for the skip rule.
+    bound: Vec<f64>,
     reach: Vec<f64>,
     body_type: Vec<u32>,
     vertex_start: Vec<u32>,
@@ -118,12 +125,213 @@ pub struct ForceField {
     centers: Vec<Vector2<f64>>,
     neighbors: VerletList,
     springs: HistoryStore,
-    results: Vec<PairOut>,
+    incidence: Incidence,
+    results: Vec<PairResult>,
+    energies: Vec<f64>,
+    work: Vec<PairWork>,
     chunks: Vec<Chunk>,
     threads: usize,
     #[cfg(feature = "parallel")]
     pool: Option<std::sync::Arc<rayon::ThreadPool>>,
     forces: Forces,
+}
+
+/// For each body, the pairs it belongs to in pair order (index << 1 | 1 if it is the pair's j),
+/// rebuilt with the Verlet list: the parallel reduction gathers through it.
+#[derive(Debug, Clone, Default)]
+struct Incidence {
+    /// Verlet build this was made for.
+    build: u64,
+    start: Vec<u32>,
+    entries: Vec<u32>,
+}
+
+impl Incidence {
+    fn rebuild(&mut self, pairs: &[(u32, u32)], n: usize, build: u64) {
+        self.build = build;
+        self.start.clear();
+        self.start.resize(n + 1, 0);
+        for &(i, j) in pairs {
+            self.start[i as usize + 1] += 1;
+            self.start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.start[k + 1] += self.start[k];
+        }
+        self.entries.clear();
+        self.entries.resize(2 * pairs.len(), 0);
+        // Filling in pair order keeps each body's entries in pair order.
+        let mut fill = std::mem::take(&mut self.start);
+        for (p, &(i, j)) in pairs.iter().enumerate() {
+            let p = (p as u32) << 1;
+            self.entries[fill[i as usize] as usize] = p;
+            fill[i as usize] += 1;
+            self.entries[fill[j as usize] as usize] = p | 1;
+            fill[j as usize] += 1;
+        }
+        // `fill[k]` now holds the end of body k = the start of body k + 1.
+        fill.rotate_right(1);
+        fill[0] = 0;
+        self.start = fill;
+    }
+}
+
+/// Space-frame vertices and edges of a block of bodies.
+struct TransformBlock<'a> {
+    /// Vertex offsets of the block's bodies and the end (global offsets).
+    vertex_start: &'a [u32],
+    reference: &'a [Vector2<f64>],
+    world: &'a mut [Vector2<f64>],
+    edges: &'a mut [EdgeGeom],
+    poses: &'a [Pose],
+    centers: &'a mut [Vector2<f64>],
+}
+
+impl super::par::Split for TransformBlock<'_> {
+    fn bodies(&self) -> usize {
+        self.poses.len()
+    }
+    fn split(self, mid: usize) -> (Self, Self) {
+        let v = (self.vertex_start[mid] - self.vertex_start[0]) as usize;
+        let (r0, r1) = self.reference.split_at(v);
+        let (w0, w1) = self.world.split_at_mut(v);
+        let (e0, e1) = self.edges.split_at_mut(v);
+        let (p0, p1) = self.poses.split_at(mid);
+        let (c0, c1) = self.centers.split_at_mut(mid);
+        (
+            Self {
+                vertex_start: &self.vertex_start[..=mid],
+                reference: r0,
+                world: w0,
+                edges: e0,
+                poses: p0,
+                centers: c0,
+            },
+            Self {
+                vertex_start: &self.vertex_start[mid..],
+                reference: r1,
+                world: w1,
+                edges: e1,
+                poses: p1,
+                centers: c1,
+            },
+        )
+    }
+}
+
+impl TransformBlock<'_> {
+    fn run(self) {
+        let base = self.vertex_start[0] as usize;
+        for (k, pose) in self.poses.iter().enumerate() {
+            self.centers[k] = pose.center;
+            let (c, s) = (pose.rot.x, pose.rot.y);
+            let range =
+                self.vertex_start[k] as usize - base..self.vertex_start[k + 1] as usize - base;
+            let verts = &mut self.world[range.clone()];
+            for (w, r) in verts.iter_mut().zip(&self.reference[range.clone()]) {
+                let d = Vector2::new(c * r.x - s * r.y, s * r.x + c * r.y);
+                *w = pose.center + d;
+            }
+            // Edge k of the body joins its vertices k and k + 1 (mod n): 0, 1 or n edges.
+            let nv = verts.len();
+            for e in 0..super::shape::edge_count(nv) {
+                self.edges[range.start + e] = EdgeGeom::new(verts[e], verts[(e + 1) % nv]);
+            }
+        }
+    }
+}
+
+/// Per-body sums of a block of bodies, gathered from the per-pair results.
+struct GatherBlock<'a> {
+    /// Incidence offsets of the block's bodies and the end.
+    start: &'a [u32],
+    force: &'a mut [Vector2<f64>],
+    torque: &'a mut [f64],
+    ja_force: &'a mut [Vector2<f64>],
+    ja_torque: &'a mut [f64],
+    diss_force: &'a mut [Vector2<f64>],
+    diss_torque: &'a mut [f64],
+}
+
+impl super::par::Split for GatherBlock<'_> {
+    fn bodies(&self) -> usize {
+        self.force.len()
+    }
+    fn split(self, mid: usize) -> (Self, Self) {
+        use super::par::cut;
+        let (f0, f1) = cut(self.force, mid);
+        let (t0, t1) = cut(self.torque, mid);
+        let (jf0, jf1) = cut(self.ja_force, mid);
+        let (jt0, jt1) = cut(self.ja_torque, mid);
+        let (df0, df1) = cut(self.diss_force, mid);
+        let (dt0, dt1) = cut(self.diss_torque, mid);
+        (
+            Self {
+                start: &self.start[..=mid],
+                force: f0,
+                torque: t0,
+                ja_force: jf0,
+                ja_torque: jt0,
+                diss_force: df0,
+                diss_torque: dt0,
+            },
+            Self {
+                start: &self.start[mid..],
+                force: f1,
+                torque: t1,
+                ja_force: jf1,
+                ja_torque: jt1,
+                diss_force: df1,
+                diss_torque: dt1,
+            },
+        )
+    }
+}
+
+impl GatherBlock<'_> {
+    fn run(self, entries: &[u32], results: &[PairResult], work: &[PairWork]) {
+        let fraige = !work.is_empty();
+        for k in 0..self.force.len() {
+            let mine = &entries[self.start[k] as usize..self.start[k + 1] as usize];
+            let (mut f, mut t) = (self.force[k], self.torque[k]);
+            for &e in mine {
+                let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
+                let r = &results[p];
+                if is_j {
+                    f += r.force_j;
+                    t += r.torque_j;
+                } else {
+                    f += r.force_i;
+                    t += r.torque_i;
+                }
+            }
+            self.force[k] = f;
+            self.torque[k] = t;
+            if fraige {
+                let (mut jf, mut jt) = (self.ja_force[k], self.ja_torque[k]);
+                let (mut df, mut dt) = (self.diss_force[k], self.diss_torque[k]);
+                for &e in mine {
+                    let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
+                    let w = &work[p];
+                    if is_j {
+                        jf -= w.ja_force_i;
+                        jt += w.ja_torque_j;
+                        df -= w.diss_force_i;
+                        dt += w.diss_torque_j;
+                    } else {
+                        jf += w.ja_force_i;
+                        jt += w.ja_torque_i;
+                        df += w.diss_force_i;
+                        dt += w.diss_torque_i;
+                    }
+                }
+                self.ja_force[k] = jf;
+                self.ja_torque[k] = jt;
+                self.diss_force[k] = df;
+                self.diss_torque[k] = dt;
+            }
+        }
+    }
 }
 
 /// Pairs per work unit of the pair loop: large enough to amortise scheduling, small enough
@@ -134,7 +342,7 @@ const CHUNK: usize = 512;
 /// runs in pair order whatever the thread count (bitwise-identical results).
 #[derive(Debug, Clone, Copy, Default)]
 struct PairOut {
-    r: super::lammps2025::PairResult,
+    r: PairResult,
     work: PairWork,
 }
 
@@ -165,6 +373,7 @@ struct PairContext<'a> {
     vertex_start: &'a [u32],
     rounded: &'a [f64],
     enclosing: &'a [f64],
+    bound: &'a [f64],
     body_type: &'a [u32],
     twists: &'a [Twist],
 }
@@ -190,6 +399,7 @@ impl ForceField {
             springs: HistoryStore::default(),
             rounded: Vec::with_capacity(bodies.len()),
             enclosing: Vec::with_capacity(bodies.len()),
+            bound: Vec::with_capacity(bodies.len()),
             reach: Vec::with_capacity(bodies.len()),
             body_type: Vec::with_capacity(bodies.len()),
             vertex_start: Vec::with_capacity(bodies.len() + 1),
@@ -198,7 +408,10 @@ impl ForceField {
             edges: Vec::new(),
             centers: Vec::with_capacity(bodies.len()),
             neighbors: VerletList::new(skin),
+            incidence: Incidence::default(),
             results: Vec::new(),
+            energies: Vec::new(),
+            work: Vec::new(),
             chunks: Vec::new(),
             threads: 1,
             #[cfg(feature = "parallel")]
@@ -225,6 +438,11 @@ impl ForceField {
                     .fold(0.0, f64::max)
             };
             ff.enclosing.push(er);
+            ff.bound.push(if s.is_disk() {
+                s.rounded_radius
+            } else {
+                er + s.rounded_radius
+            });
             ff.vertex_start.push(ff.reference.len() as u32);
         }
         ff.world.resize(ff.reference.len(), Vector2::zeros());
@@ -291,47 +509,46 @@ impl ForceField {
         debug_assert_eq!(poses.len(), n);
         debug_assert_eq!(twists.len(), n);
         let n = n.min(poses.len()).min(twists.len());
+        #[cfg(feature = "parallel")]
+        let pool = self.pool.as_deref();
+        #[cfg(not(feature = "parallel"))]
+        let pool: Option<&super::par::Pool> = None;
         // §2.1: space-frame vertices once per evaluation, p = x + R·b.
-        self.centers.clear();
-        for (k, pose) in poses.iter().enumerate().take(n) {
-            self.centers.push(pose.center);
-            let (c, s) = (pose.rot.x, pose.rot.y);
-            let range = self.vertex_start[k] as usize..self.vertex_start[k + 1] as usize;
-            for (w, r) in self.world[range.clone()]
-                .iter_mut()
-                .zip(&self.reference[range.clone()])
-            {
-                let d = Vector2::new(c * r.x - s * r.y, s * r.x + c * r.y);
-                *w = pose.center + d;
-            }
-            // Edge k of the body joins its vertices k and k + 1 (mod n): 0, 1 or n edges.
-            let verts = &self.world[range.clone()];
-            let nv = verts.len();
-            for e in 0..super::shape::edge_count(nv) {
-                self.edges[range.start + e] = EdgeGeom::new(verts[e], verts[(e + 1) % nv]);
-            }
-        }
-        self.neighbors
+        self.centers.resize(n, Vector2::zeros());
+        let nv = self.vertex_start[n] as usize;
+        let block = TransformBlock {
+            vertex_start: &self.vertex_start[..=n],
+            reference: &self.reference[..nv],
+            world: &mut self.world[..nv],
+            edges: &mut self.edges[..nv],
+            poses: &poses[..n],
+            centers: &mut self.centers[..n],
+        };
+        super::par::for_blocks(pool, block, &|_, b| b.run());
+        let rebuilt = self
+            .neighbors
             .update(&self.centers, &self.reach[..n], self.style.cutoff);
+        let fraige = self.model == Model::Fraige;
         let f = &mut self.forces;
-        for v in [&mut f.force, &mut f.ja_force, &mut f.diss_force] {
+        for (v, used) in [
+            (&mut f.force, true),
+            (&mut f.ja_force, fraige),
+            (&mut f.diss_force, fraige),
+        ] {
             v.clear();
-            v.resize(n, Vector2::zeros());
+            v.resize(if used { n } else { 0 }, Vector2::zeros());
         }
-        for v in [&mut f.torque, &mut f.ja_torque, &mut f.diss_torque] {
+        for (v, used) in [
+            (&mut f.torque, true),
+            (&mut f.ja_torque, fraige),
+            (&mut f.diss_torque, fraige),
+        ] {
             v.clear();
-            v.resize(n, 0.0);
+            v.resize(if used { n } else { 0 }, 0.0);
         }
         f.energy = 0.0;
         f.contacts.clear();
         let pairs = self.neighbors.pairs();
-        // Every entry is overwritten by its pair (work only by the corrected law, the only
-        // one that reads it), so the buffer is only resized, never cleared.
-        self.results.resize(pairs.len(), PairOut::default());
-        let nchunks = pairs.len().div_ceil(CHUNK);
-        if self.chunks.len() < nchunks {
-            self.chunks.resize_with(nchunks, Chunk::default);
-        }
         let ctx = PairContext {
             model: self.model,
             style: &self.style,
@@ -346,55 +563,62 @@ impl ForceField {
             vertex_start: &self.vertex_start,
             rounded: &self.rounded,
             enclosing: &self.enclosing,
+            bound: &self.bound,
             body_type: &self.body_type,
             twists,
         };
-        let (results, chunks) = (&mut self.results, &mut self.chunks[..nchunks]);
-        #[cfg(not(feature = "parallel"))]
-        let sequential = true;
-        #[cfg(feature = "parallel")]
-        let sequential = self.pool.is_none() || self.threads <= 1 || nchunks <= 1;
-        #[cfg(feature = "parallel")]
-        if let Some(pool) = self.pool.as_ref().filter(|_| !sequential) {
-            use rayon::prelude::*;
-            pool.install(|| {
-                results
-                    .par_chunks_mut(CHUNK)
-                    .zip(pairs.par_chunks(CHUNK))
-                    .zip(chunks.par_iter_mut())
-                    .for_each(|((out, pairs), chunk)| evaluate_chunk(&ctx, pairs, out, chunk))
-            });
+        let nchunks = pairs.len().div_ceil(CHUNK);
+        let parallel = pool.is_some() && nchunks > 1;
+        let used = if parallel { nchunks } else { 1 };
+        if self.chunks.len() < used {
+            self.chunks.resize_with(used, Chunk::default);
         }
-        if sequential {
-            for ((out, pairs), chunk) in results
-                .chunks_mut(CHUNK)
-                .zip(pairs.chunks(CHUNK))
-                .zip(chunks.iter_mut())
-            {
-                evaluate_chunk(&ctx, pairs, out, chunk);
+        if parallel {
+            if rebuilt || self.incidence.build != self.neighbors.builds() {
+                self.incidence.rebuild(pairs, n, self.neighbors.builds());
+            }
+            // Every entry is overwritten by its pair, so the buffers are only resized.
+            self.results.resize(pairs.len(), PairResult::default());
+            self.energies.resize(pairs.len(), 0.0);
+            self.work
+                .resize(if fraige { pairs.len() } else { 0 }, PairWork::default());
+            evaluate_parallel(
+                pool,
+                &ctx,
+                pairs,
+                &mut self.results,
+                &mut self.energies,
+                &mut self.work,
+                &mut self.chunks[..nchunks],
+            );
+            // Reduction: each body sums its pairs in pair order, and the energy runs over the
+            // pairs in order, so the sums equal those of the sequential path bit for bit.
+            f.energy = self.energies.iter().sum();
+            let block = GatherBlock {
+                start: &self.incidence.start[..=n],
+                force: &mut f.force,
+                torque: &mut f.torque,
+                ja_force: &mut f.ja_force,
+                ja_torque: &mut f.ja_torque,
+                diss_force: &mut f.diss_force,
+                diss_torque: &mut f.diss_torque,
+            };
+            let (entries, results, work) = (&self.incidence.entries, &self.results, &self.work);
+            super::par::for_blocks(pool, block, &|_, b| b.run(entries, results, work));
+        } else {
+            // One pass on this thread, each pair added into the bodies as it is evaluated.
+            let chunk = &mut self.chunks[0];
+            chunk.contacts.clear();
+            chunk.springs.clear();
+            let mut o = PairOut::default();
+            for &(i, j) in pairs {
+                let (i, j) = (i as usize, j as usize);
+                if evaluate_one(&ctx, i, j, chunk, &mut o) {
+                    add_pair(f, i, j, &o, fraige);
+                }
             }
         }
-        // Reduction in pair order: identical sums for any thread count.
-        for (&(i, j), o) in pairs.iter().zip(&self.results) {
-            let (i, j) = (i as usize, j as usize);
-            let (r, w) = (&o.r, &o.work);
-            f.force[i] += r.force_i;
-            f.torque[i] += r.torque_i;
-            f.force[j] += r.force_j;
-            f.torque[j] += r.torque_j;
-            f.energy += r.energy;
-            if self.model == Model::Fraige {
-                f.ja_force[i] += w.ja_force_i;
-                f.ja_force[j] -= w.ja_force_i;
-                f.ja_torque[i] += w.ja_torque_i;
-                f.ja_torque[j] += w.ja_torque_j;
-                f.diss_force[i] += w.diss_force_i;
-                f.diss_force[j] -= w.diss_force_i;
-                f.diss_torque[i] += w.diss_torque_i;
-                f.diss_torque[j] += w.diss_torque_j;
-            }
-        }
-        let used = &self.chunks[..nchunks];
+        let used = &self.chunks[..used];
         if self.record_contacts {
             for c in used {
                 f.contacts.extend_from_slice(&c.contacts);
@@ -408,12 +632,103 @@ impl ForceField {
     }
 }
 
-/// Evaluates one chunk of pairs into `out` (one entry per pair) and the chunk's lists.
-fn evaluate_chunk(ctx: &PairContext, pairs: &[(u32, u32)], out: &mut [PairOut], chunk: &mut Chunk) {
-    chunk.contacts.clear();
-    chunk.springs.clear();
-    for (&(i, j), o) in pairs.iter().zip(out.iter_mut()) {
-        let (i, j) = (i as usize, j as usize);
+/// Adds one pair's contribution into the per-body sums (the sequential reduction).
+#[inline]
+fn add_pair(f: &mut Forces, i: usize, j: usize, o: &PairOut, fraige: bool) {
+    let (r, w) = (&o.r, &o.work);
+    f.force[i] += r.force_i;
+    f.torque[i] += r.torque_i;
+    f.force[j] += r.force_j;
+    f.torque[j] += r.torque_j;
+    f.energy += r.energy;
+    if fraige {
+        f.ja_force[i] += w.ja_force_i;
+        f.ja_force[j] -= w.ja_force_i;
+        f.ja_torque[i] += w.ja_torque_i;
+        f.ja_torque[j] += w.ja_torque_j;
+        f.diss_force[i] += w.diss_force_i;
+        f.diss_force[j] -= w.diss_force_i;
+        f.diss_torque[i] += w.diss_torque_i;
+        f.diss_torque[j] += w.diss_torque_j;
+    }
+}
+
+/// Evaluates chunks of pairs on the pool, one result per pair.
+#[allow(clippy::too_many_arguments)]
+fn evaluate_parallel(
+    pool: Option<&super::par::Pool>,
+    ctx: &PairContext,
+    pairs: &[(u32, u32)],
+    results: &mut [PairResult],
+    energies: &mut [f64],
+    work: &mut [PairWork],
+    chunks: &mut [Chunk],
+) {
+    let run = |pairs: &[(u32, u32)],
+               results: &mut [PairResult],
+               energies: &mut [f64],
+               work: &mut [PairWork],
+               chunk: &mut Chunk| {
+        chunk.contacts.clear();
+        chunk.springs.clear();
+        let mut o = PairOut::default();
+        for (k, &(i, j)) in pairs.iter().enumerate() {
+            if !evaluate_one(ctx, i as usize, j as usize, chunk, &mut o) {
+                o = PairOut::default();
+            }
+            results[k] = o.r;
+            energies[k] = o.r.energy;
+            if let Some(w) = work.get_mut(k) {
+                *w = o.work;
+            }
+        }
+    };
+    #[cfg(feature = "parallel")]
+    if let Some(pool) = pool {
+        use rayon::prelude::*;
+        pool.install(|| {
+            let base = results
+                .par_chunks_mut(CHUNK)
+                .zip(energies.par_chunks_mut(CHUNK))
+                .zip(pairs.par_chunks(CHUNK))
+                .zip(chunks.par_iter_mut());
+            // Work slices only exist for the corrected law.
+            if work.is_empty() {
+                base.for_each(|(((r, e), p), chunk)| run(p, r, e, &mut [], chunk));
+            } else {
+                base.zip(work.par_chunks_mut(CHUNK))
+                    .for_each(|((((r, e), p), chunk), w)| run(p, r, e, w, chunk));
+            }
+        });
+        return;
+    }
+    let _ = pool;
+    for ((((r, e), p), chunk), w) in results
+        .chunks_mut(CHUNK)
+        .zip(energies.chunks_mut(CHUNK))
+        .zip(pairs.chunks(CHUNK))
+        .zip(chunks.iter_mut())
+        .zip(
+            work.chunks_mut(CHUNK)
+                .chain(std::iter::repeat_with(|| &mut [][..])),
+        )
+    {
+        run(p, r, e, w, chunk);
+    }
+}
+
+/// Evaluates pair (i, j) into `o` and the chunk's lists; false (and `o` untouched) when the
+/// centres are beyond the geometric skip rule of both laws (§1.3), where every output is zero.
+#[inline]
+fn evaluate_one(ctx: &PairContext, i: usize, j: usize, chunk: &mut Chunk, o: &mut PairOut) -> bool {
+    {
+        // The laws' own test, r > bound_i + bound_j + cutoff, preceded by a squared one with
+        // a slack far above rounding, so that far pairs cost no square root.
+        let d2 = (ctx.centers[i] - ctx.centers[j]).norm_squared();
+        let lim = ctx.bound[i] + ctx.bound[j] + ctx.style.cutoff;
+        if d2 > lim * lim * (1.0 + 1e-9) {
+            return false;
+        }
         let bi = pair_body(
             i,
             ctx.centers,
@@ -502,6 +817,7 @@ fn evaluate_chunk(ctx: &PairContext, pairs: &[(u32, u32)], out: &mut [PairOut], 
             }
         }
     }
+    true
 }
 
 #[allow(clippy::too_many_arguments)]

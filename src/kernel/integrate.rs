@@ -37,8 +37,10 @@ pub struct Simulation {
     /// Half-angle rotor (cos φ/2, sin φ/2) of the Richardson rule.
     rotor: Vec<Vector2<f64>>,
     theta0: Vec<f64>,
-    /// Unwrapped rotation φ since the start.
-    phi: Vec<f64>,
+    /// Whole turns of the rotation φ since the start, in units of 2π (φ = 2·arg(rotor) +
+    /// turns·2π); counted when the half-angle rotor crosses the negative real axis, so the
+    /// continuous angle needs no atan2 per step.
+    turns: Vec<i64>,
     /// Angular momentum about z (LAMMPS integrates L, not ω).
     angmom: Vec<f64>,
     force: Vec<Vector2<f64>>,
@@ -83,7 +85,7 @@ impl Simulation {
                 .collect(),
             rotor: vec![Vector2::new(1.0, 0.0); n],
             theta0: states.iter().map(|s| s.theta).collect(),
-            phi: vec![0.0; n],
+            turns: vec![0; n],
             angmom: states
                 .iter()
                 .zip(&bodies)
@@ -184,7 +186,7 @@ impl Simulation {
     pub fn state(&self, k: usize) -> BodyState {
         BodyState {
             center: self.poses[k].center,
-            theta: self.theta0[k] + self.phi[k],
+            theta: self.theta0[k] + self.phi(k),
             velocity: self.twists[k].velocity,
             omega: self.twists[k].omega,
         }
@@ -198,6 +200,12 @@ impl Simulation {
     /// Current poses (rotation relative to the reference layout).
     pub fn poses(&self) -> &[Pose] {
         &self.poses
+    }
+
+    /// Unwrapped rotation φ of body `k` since the start.
+    fn phi(&self, k: usize) -> f64 {
+        let u = self.rotor[k];
+        2.0 * u.y.atan2(u.x) + self.turns[k] as f64 * std::f64::consts::TAU
     }
 
     fn compute_forces(&mut self) {
@@ -236,7 +244,7 @@ impl Simulation {
             };
             self.rotor[k] = u;
             self.poses[k].rot = rot_of_rotor(u);
-            self.phi[k] = unwrap_angle(self.phi[k], 2.0 * u.y.atan2(u.x));
+            self.turns[k] += half_turn_crossing(u_old, u);
         }
         self.field.history_dt = dt;
         self.compute_forces();
@@ -298,9 +306,53 @@ pub fn half_rotor(phi: f64) -> Vector2<f64> {
     Vector2::new(c, s)
 }
 
+/// Change of the turn count (units of 2π of the full angle) when the half-angle rotor moves
+/// from `old` to `new` by less than a quarter turn: ±2 when it crosses the negative real axis,
+/// where 2·atan2 of the rotor jumps by ∓4π (the sign of a zero y decides, as in atan2).
+#[inline]
+pub fn half_turn_crossing(old: Vector2<f64>, new: Vector2<f64>) -> i64 {
+    if old.x < 0.0 && new.x < 0.0 {
+        match (old.y.is_sign_negative(), new.y.is_sign_negative()) {
+            (false, true) => 2,
+            (true, false) => -2,
+            _ => 0,
+        }
+    } else {
+        0
+    }
+}
+
 /// Re-wraps the angle `wrapped` onto the branch nearest `prev` (continuous angles).
 #[inline]
 pub fn unwrap_angle(prev: f64, wrapped: f64) -> f64 {
     let turns = ((prev - wrapped) / std::f64::consts::TAU).round();
     wrapped + turns * std::f64::consts::TAU
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn turn_count_follows_the_unwrapped_angle() {
+        // A rotor spun through many turns both ways: the counted angle equals the one
+        // unwrapped by atan2 every step, bit for bit.
+        for (omega, dt) in [(37.0, 1e-3), (-23.0, 2e-3), (5.0, 1e-2)] {
+            let mut u = Vector2::new(1.0, 0.0);
+            let (mut turns, mut phi) = (0i64, 0.0f64);
+            for _ in 0..20_000 {
+                let new = richardson(u, omega * dt * 0.5);
+                turns += half_turn_crossing(u, new);
+                u = new;
+                phi = unwrap_angle(phi, 2.0 * u.y.atan2(u.x));
+                let counted = 2.0 * u.y.atan2(u.x) + turns as f64 * std::f64::consts::TAU;
+                assert_eq!(counted.to_bits(), phi.to_bits());
+            }
+            let expected = omega * dt * 20_000.0;
+            assert!(
+                (phi - expected).abs() < 1e-3 * expected.abs(),
+                "{phi} vs {expected}"
+            );
+        }
+    }
 }

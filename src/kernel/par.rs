@@ -1,0 +1,56 @@
+//! Data-parallel loops over bodies: split a bundle of per-body slices into blocks and run
+//! them on the force field's thread pool. Each body's result depends on that body alone,
+//! so the outcome is the same for any thread count.
+
+/// The thread pool of the force stage (rayon with the `parallel` feature).
+#[cfg(feature = "parallel")]
+pub(crate) type Pool = rayon::ThreadPool;
+
+/// The thread pool of the force stage (absent without the `parallel` feature).
+#[cfg(not(feature = "parallel"))]
+#[derive(Debug)]
+pub(crate) struct Pool;
+
+/// Bodies per block below which a loop is not split further.
+pub(crate) const BODY_BLOCK: usize = 1024;
+
+/// A bundle of per-body slices that can be cut at a body index.
+pub(crate) trait Split: Sized + Send {
+    /// Number of bodies in the bundle.
+    fn bodies(&self) -> usize;
+    /// The bundle cut into bodies `..mid` and `mid..`.
+    fn split(self, mid: usize) -> (Self, Self);
+}
+
+/// Runs `f(first_body, block)` over blocks of at least [`BODY_BLOCK`] bodies, on `pool`
+/// if there is one, else as one block on the calling thread.
+pub(crate) fn for_blocks<S: Split>(pool: Option<&Pool>, bundle: S, f: &(impl Fn(usize, S) + Sync)) {
+    #[cfg(feature = "parallel")]
+    if let Some(pool) = pool.filter(|_| bundle.bodies() >= 2 * BODY_BLOCK) {
+        pool.install(|| split_run(0, bundle, f));
+        return;
+    }
+    let _ = pool;
+    f(0, bundle);
+}
+
+#[cfg(feature = "parallel")]
+fn split_run<S: Split>(first: usize, bundle: S, f: &(impl Fn(usize, S) + Sync)) {
+    let n = bundle.bodies();
+    if n < 2 * BODY_BLOCK {
+        f(first, bundle);
+        return;
+    }
+    let mid = n / 2;
+    let (a, b) = bundle.split(mid);
+    rayon::join(|| split_run(first, a, f), || split_run(first + mid, b, f));
+}
+
+/// Cuts a per-body slice at `mid`; an empty slice (an unused output) stays empty on both sides.
+pub(crate) fn cut<T>(s: &mut [T], mid: usize) -> (&mut [T], &mut [T]) {
+    if s.is_empty() {
+        (s, &mut [])
+    } else {
+        s.split_at_mut(mid)
+    }
+}
