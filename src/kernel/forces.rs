@@ -468,6 +468,14 @@ impl ForceField {
         }
     }
 
+    /// The thread pool of the force stage, if it runs on more than one thread.
+    pub(crate) fn pool(&self) -> Option<std::sync::Arc<super::par::Pool>> {
+        #[cfg(feature = "parallel")]
+        return self.pool.clone();
+        #[cfg(not(feature = "parallel"))]
+        None
+    }
+
     /// Number of threads of the pair loop.
     pub fn threads(&self) -> usize {
         self.threads
@@ -509,10 +517,8 @@ impl ForceField {
         debug_assert_eq!(poses.len(), n);
         debug_assert_eq!(twists.len(), n);
         let n = n.min(poses.len()).min(twists.len());
-        #[cfg(feature = "parallel")]
-        let pool = self.pool.as_deref();
-        #[cfg(not(feature = "parallel"))]
-        let pool: Option<&super::par::Pool> = None;
+        let pool_handle = self.pool();
+        let pool = pool_handle.as_deref();
         // §2.1: space-frame vertices once per evaluation, p = x + R·b.
         self.centers.resize(n, Vector2::zeros());
         let nv = self.vertex_start[n] as usize;

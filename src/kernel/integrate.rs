@@ -209,25 +209,167 @@ impl Simulation {
     }
 
     fn compute_forces(&mut self) {
+        let pool = self.field.pool();
+        let pool = pool.as_deref();
         let f = self.field.compute(&self.poses, &self.twists);
         self.energy = f.energy;
-        for (k, b) in self.bodies.iter().enumerate() {
-            if b.fixed {
-                self.force[k] = Vector2::zeros();
-                self.torque[k] = 0.0;
-            } else {
-                self.force[k] = f.force[k] + self.gravity * b.mass;
-                self.torque[k] = f.torque[k];
-            }
-        }
+        let g = self.gravity;
+        let block = Loads {
+            bodies: &self.bodies,
+            pair_force: &f.force,
+            pair_torque: &f.torque,
+            force: &mut self.force,
+            torque: &mut self.torque,
+        };
+        super::par::for_blocks(pool, block, &|_, b| b.run(g));
     }
 
     /// One velocity-Verlet step: half kick, drift, rotate, forces at (x(n+1), v(n+½)), half kick.
     pub fn step(&mut self) {
         let dt = self.dt;
+        let rotation = self.rotation;
+        let block = Motion {
+            bodies: &self.bodies,
+            poses: &mut self.poses,
+            twists: &mut self.twists,
+            rotor: &mut self.rotor,
+            turns: &mut self.turns,
+            angmom: &mut self.angmom,
+            force: &self.force,
+            torque: &self.torque,
+        };
+        let pool = self.field.pool();
+        super::par::for_blocks(pool.as_deref(), block, &|_, b| {
+            b.kick_drift_rotate(dt, rotation)
+        });
+        self.field.history_dt = dt;
+        self.compute_forces();
+        // Work tallies with the half-step velocities, as LAMMPS's fix does.
+        let bodies = &self.bodies;
+        self.work
+            .advance(self.field.forces(), &self.twists, dt, |k| !bodies[k].fixed);
+        let block = Motion {
+            bodies: &self.bodies,
+            poses: &mut self.poses,
+            twists: &mut self.twists,
+            rotor: &mut self.rotor,
+            turns: &mut self.turns,
+            angmom: &mut self.angmom,
+            force: &self.force,
+            torque: &self.torque,
+        };
+        super::par::for_blocks(pool.as_deref(), block, &|_, b| b.kick(dt));
+        self.step += 1;
+    }
+}
+
+/// Total loads of a block of bodies: pair forces plus gravity, zero on fixed bodies.
+struct Loads<'a> {
+    bodies: &'a [Body],
+    pair_force: &'a [Vector2<f64>],
+    pair_torque: &'a [f64],
+    force: &'a mut [Vector2<f64>],
+    torque: &'a mut [f64],
+}
+
+impl super::par::Split for Loads<'_> {
+    fn bodies(&self) -> usize {
+        self.bodies.len()
+    }
+    fn split(self, mid: usize) -> (Self, Self) {
+        let (b0, b1) = self.bodies.split_at(mid);
+        let (pf0, pf1) = self.pair_force.split_at(mid);
+        let (pt0, pt1) = self.pair_torque.split_at(mid);
+        let (f0, f1) = self.force.split_at_mut(mid);
+        let (t0, t1) = self.torque.split_at_mut(mid);
+        (
+            Self {
+                bodies: b0,
+                pair_force: pf0,
+                pair_torque: pt0,
+                force: f0,
+                torque: t0,
+            },
+            Self {
+                bodies: b1,
+                pair_force: pf1,
+                pair_torque: pt1,
+                force: f1,
+                torque: t1,
+            },
+        )
+    }
+}
+
+impl Loads<'_> {
+    fn run(self, gravity: Vector2<f64>) {
+        for (k, b) in self.bodies.iter().enumerate() {
+            if b.fixed {
+                self.force[k] = Vector2::zeros();
+                self.torque[k] = 0.0;
+            } else {
+                self.force[k] = self.pair_force[k] + gravity * b.mass;
+                self.torque[k] = self.pair_torque[k];
+            }
+        }
+    }
+}
+
+/// The motion state of a block of bodies, for the two halves of a step.
+struct Motion<'a> {
+    bodies: &'a [Body],
+    poses: &'a mut [Pose],
+    twists: &'a mut [Twist],
+    rotor: &'a mut [Vector2<f64>],
+    turns: &'a mut [i64],
+    angmom: &'a mut [f64],
+    force: &'a [Vector2<f64>],
+    torque: &'a [f64],
+}
+
+impl super::par::Split for Motion<'_> {
+    fn bodies(&self) -> usize {
+        self.bodies.len()
+    }
+    fn split(self, mid: usize) -> (Self, Self) {
+        let (b0, b1) = self.bodies.split_at(mid);
+        let (p0, p1) = self.poses.split_at_mut(mid);
+        let (w0, w1) = self.twists.split_at_mut(mid);
+        let (r0, r1) = self.rotor.split_at_mut(mid);
+        let (n0, n1) = self.turns.split_at_mut(mid);
+        let (l0, l1) = self.angmom.split_at_mut(mid);
+        let (f0, f1) = self.force.split_at(mid);
+        let (t0, t1) = self.torque.split_at(mid);
+        (
+            Self {
+                bodies: b0,
+                poses: p0,
+                twists: w0,
+                rotor: r0,
+                turns: n0,
+                angmom: l0,
+                force: f0,
+                torque: t0,
+            },
+            Self {
+                bodies: b1,
+                poses: p1,
+                twists: w1,
+                rotor: r1,
+                turns: n1,
+                angmom: l1,
+                force: f1,
+                torque: t1,
+            },
+        )
+    }
+}
+
+impl Motion<'_> {
+    /// First half of a step: half kick, drift, rotation.
+    fn kick_drift_rotate(self, dt: f64, rotation: RotationRule) {
         let dtf = 0.5 * dt;
-        for k in 0..self.bodies.len() {
-            let b = &self.bodies[k];
+        for (k, b) in self.bodies.iter().enumerate() {
             if b.fixed {
                 continue;
             }
@@ -238,7 +380,7 @@ impl Simulation {
             self.angmom[k] += dtf * self.torque[k];
             tw.omega = self.angmom[k] / b.izz;
             let u_old = self.rotor[k];
-            let u = match self.rotation {
+            let u = match rotation {
                 RotationRule::Richardson => richardson(u_old, tw.omega * dt * 0.5),
                 RotationRule::Linearized => linearized(u_old, tw.omega * dt),
             };
@@ -246,14 +388,12 @@ impl Simulation {
             self.poses[k].rot = rot_of_rotor(u);
             self.turns[k] += half_turn_crossing(u_old, u);
         }
-        self.field.history_dt = dt;
-        self.compute_forces();
-        // Work tallies with the half-step velocities, as LAMMPS's fix does.
-        let bodies = &self.bodies;
-        self.work
-            .advance(self.field.forces(), &self.twists, dt, |k| !bodies[k].fixed);
-        for k in 0..self.bodies.len() {
-            let b = &self.bodies[k];
+    }
+
+    /// Second half of a step: half kick with the new loads.
+    fn kick(self, dt: f64) {
+        let dtf = 0.5 * dt;
+        for (k, b) in self.bodies.iter().enumerate() {
             if b.fixed {
                 continue;
             }
@@ -262,7 +402,6 @@ impl Simulation {
             self.angmom[k] += dtf * self.torque[k];
             tw.omega = self.angmom[k] / b.izz;
         }
-        self.step += 1;
     }
 }
 
