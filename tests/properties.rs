@@ -330,3 +330,109 @@ fn results_are_bitwise_identical_for_any_thread_count() {
         }
     }
 }
+
+/// Distance from `p` to the segment a–b.
+fn point_segment(p: Vector2<f64>, a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    let w = b - a;
+    let t = if w.norm_squared() > 0.0 {
+        ((p - a).dot(&w) / w.norm_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + w * t - p).norm()
+}
+
+/// Smallest distance between the centerline boundaries (vertices and edges) of two bodies.
+fn boundary_distance(a: &[Vector2<f64>], b: &[Vector2<f64>]) -> f64 {
+    let edges = |v: &[Vector2<f64>]| -> Vec<(Vector2<f64>, Vector2<f64>)> {
+        match v.len() {
+            1 => vec![(v[0], v[0])],
+            2 => vec![(v[0], v[1])],
+            n => (0..n).map(|k| (v[k], v[(k + 1) % n])).collect(),
+        }
+    };
+    let mut d = f64::INFINITY;
+    for &(p, q) in &edges(b) {
+        for &x in a {
+            d = d.min(point_segment(x, p, q));
+        }
+    }
+    for &(p, q) in &edges(a) {
+        for &x in b {
+            d = d.min(point_segment(x, p, q));
+        }
+    }
+    d
+}
+
+/// A pair routine's view of a placed shape (vertices `v`, edges `e`, centre `c`).
+fn pair_body<'a>(
+    v: &'a [Vector2<f64>],
+    e: &'a [rapier_dem::kernel::contact::EdgeGeom],
+    c: Vector2<f64>,
+    s: &rapier_dem::kernel::RoundedPolygon,
+) -> rapier_dem::kernel::pair::PairBody<'a> {
+    let er = v.iter().map(|p| (p - c).norm()).fold(0.0, f64::max);
+    rapier_dem::kernel::pair::PairBody {
+        index: 0,
+        center: c,
+        verts: v,
+        edges: &e[..if v.len() < 3 { v.len() - 1 } else { v.len() }],
+        rr: s.rounded_radius,
+        er: if v.len() == 1 { s.rounded_radius } else { er },
+        velocity: Vector2::zeros(),
+        omega: 0.0,
+    }
+}
+
+#[test]
+fn separating_axis_shortcut_only_skips_pairs_out_of_reach() {
+    use rapier_dem::kernel::contact::EdgeGeom;
+    // Random shapes at random distances and angles: whenever the centre-line test says
+    // "separated", the brute-force boundary distance exceeds the clearance (so no law can
+    // find a feature in reach), and the test does fire on most far pairs.
+    let mut rng = Rng(77);
+    let (mut fired, mut far) = (0, 0);
+    for _ in 0..20_000 {
+        let (ka, kb) = (rng.below(6), rng.below(6));
+        let sa = common::random_shape(&mut rng, ka);
+        let sb = common::random_shape(&mut rng, kb);
+        let place = |s: &rapier_dem::kernel::RoundedPolygon, c: Vector2<f64>, th: f64| {
+            let (sn, cs) = th.sin_cos();
+            let v: Vec<_> = s
+                .vertices
+                .iter()
+                .map(|p| c + Vector2::new(cs * p.x - sn * p.y, sn * p.x + cs * p.y))
+                .collect();
+            let e: Vec<_> = (0..v.len())
+                .map(|k| EdgeGeom::new(v[k], v[(k + 1) % v.len()]))
+                .collect();
+            (v, e)
+        };
+        let ca = Vector2::new(rng.range(-5.0, 5.0), rng.range(-5.0, 5.0));
+        let dir = rng.range(-3.2, 3.2);
+        let dist = rng.range(0.0, 3.0);
+        let cb = ca + Vector2::new(dir.cos(), dir.sin()) * dist;
+        let (va, ea) = place(&sa, ca, rng.range(-3.2, 3.2));
+        let (vb, eb) = place(&sb, cb, rng.range(-3.2, 3.2));
+        let (a, b) = (pair_body(&va, &ea, ca, &sa), pair_body(&vb, &eb, cb, &sb));
+        let clearance = sa.rounded_radius + sb.rounded_radius + 0.1;
+        let d = boundary_distance(&va, &vb);
+        let separated = a.separated_from(&b, (cb - ca).norm(), clearance);
+        if separated {
+            fired += 1;
+            assert!(
+                d > clearance,
+                "skipped a pair at distance {d} <= {clearance}"
+            );
+        }
+        if d > 1.5 * clearance {
+            far += 1;
+        }
+    }
+    assert!(far > 1000, "{far}");
+    assert!(
+        fired * 2 > far,
+        "the shortcut fired on {fired} of {far} far pairs"
+    );
+}

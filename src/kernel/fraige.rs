@@ -325,6 +325,10 @@ pub fn evaluate_pair(
     if r > bi.bounding() + bj.bounding() + style.cutoff {
         return out;
     }
+    // Far apart along the centre line: no vertex is within reach of the other body's core.
+    if bi.separated_from(bj, r, bi.rr + bj.rr + style.cutoff) {
+        return out;
+    }
     let cs = &mut scratch.candidates;
     cs.clear();
     collect(bi, bj, true, style, cs);

@@ -42,9 +42,9 @@ pub fn evaluate_pair(
     style: &PairStyle,
     coeff: &PairCoeff,
     scratch: &mut PairScratch,
-    mut records: Option<&mut Vec<ContactRecord>>,
+    records: Option<&mut Vec<ContactRecord>>,
 ) -> PairResult {
-    let mut out = PairResult::default();
+    let out = PairResult::default();
     // §1.3: the geometric skip rule (strict >: equality interacts).
     let r = (bi.center - bj.center).norm();
     let reach_i = bounding(bi);
@@ -52,6 +52,24 @@ pub fn evaluate_pair(
     if r > reach_i + reach_j + style.cutoff {
         return out;
     }
+    // Far apart along the centre line: no vertex is within reach of the other body.
+    if bi.separated_from(bj, r, bi.rr + bj.rr + style.cutoff) {
+        return out;
+    }
+    evaluate_pair_exhaustive(bi, bj, style, coeff, scratch, records)
+}
+
+/// [`evaluate_pair`] without the separating-axis shortcut (kept to test that the shortcut
+/// never changes a result).
+fn evaluate_pair_exhaustive(
+    bi: &PairBody,
+    bj: &PairBody,
+    style: &PairStyle,
+    coeff: &PairCoeff,
+    scratch: &mut PairScratch,
+    mut records: Option<&mut Vec<ContactRecord>>,
+) -> PairResult {
+    let mut out = PairResult::default();
     if bi.is_disk() && bj.is_disk() {
         disk_disk(bi, bj, style, coeff, &mut out, records);
         return out;

@@ -44,6 +44,30 @@ impl PairBody<'_> {
     pub fn num_edges(&self) -> usize {
         super::shape::edge_count(self.verts.len())
     }
+    /// True if the two bodies' centerline hulls are more than `clearance` apart along the
+    /// line of centres (`r` = centre distance): then no vertex of either body comes within
+    /// `clearance` of the other, and every law's pair routine would find nothing.
+    ///
+    /// A separating-axis test on one axis, with a slack far above the rounding of the dot
+    /// products, so it only ever answers true where the exhaustive search finds no feature.
+    #[inline]
+    pub fn separated_from(&self, other: &PairBody, r: f64, clearance: f64) -> bool {
+        let n = other.center - self.center;
+        if !(r > 0.0) {
+            return false;
+        }
+        let mut max_self = f64::NEG_INFINITY;
+        for p in self.verts {
+            max_self = max_self.max(n.dot(&(p - self.center)));
+        }
+        let mut min_other = f64::INFINITY;
+        for q in other.verts {
+            min_other = min_other.min(n.dot(&(q - self.center)));
+        }
+        let extent = r + self.bounding() + other.bounding() + clearance;
+        min_other - max_self > r * (clearance + 1e-9 * extent)
+    }
+
     /// End points of edge `e`.
     pub fn edge(&self, e: usize) -> (Vector2<f64>, Vector2<f64>) {
         (self.verts[e], self.verts[(e + 1) % self.verts.len()])
