@@ -311,8 +311,10 @@ pub fn bench(
     #[cfg(any(feature = "f64", feature = "f32"))]
     macro_rules! bench_rapier {
         ($precision:ident) => {{
+            // Like the kernel engine, no per-contact records (`run`/`record` keep them).
             let settings = crate::rapier::DemSettings {
                 threads,
+                record_contacts: false,
                 ..Default::default()
             };
             let mut world = crate::rapier::$precision::SceneWorld::new(&scene, spec.dt, settings)

@@ -415,8 +415,12 @@ fn forces_equal_kernel_on_random_states() {
 fn candidate_pairs_cover_brute_force_every_step() {
     let scene_v = dense_scene(7, 6, 11, -3.0, 0);
     let scene = scene_of(&scene_v);
-    let mut w =
-        rapier_dem::rapier::f64::SceneWorld::new(&scene, 1e-3, DemSettings::default()).unwrap();
+    // Without the DEM collision group, so that DEM pairs reach Rapier's narrow phase.
+    let settings = DemSettings {
+        dem_group: None,
+        ..Default::default()
+    };
+    let mut w = rapier_dem::rapier::f64::SceneWorld::new(&scene, 1e-3, settings).unwrap();
     // Rapier's AABB margins: prediction/2 per collider; cover cutoff + a step of motion.
     w.params.normalized_prediction_distance = scene.style.cutoff + 0.05;
     let reach: Vec<f64> = scene
@@ -452,6 +456,36 @@ fn candidate_pairs_cover_brute_force_every_step() {
     // DEM–DEM pairs filtered with `None` stay in the narrow phase's pairs
     assert!(rapier_seen > 0);
     assert!(w.stage.candidate_rebuilds() >= 1);
+}
+
+#[test]
+fn dem_group_keeps_grain_pairs_out_of_rapier() {
+    // Default settings: grains share a collision group that filters grain–grain pairs in
+    // Rapier's broad phase, with the same forces as the hook-only path.
+    let scene = scene_of(&dense_scene(5, 4, 3, -1.0, 0));
+    let run = |dem_group| {
+        let settings = DemSettings {
+            dem_group,
+            ..Default::default()
+        };
+        let mut w = rapier_dem::rapier::f64::SceneWorld::new(&scene, 1e-3, settings).unwrap();
+        let mut seen = 0;
+        for _ in 0..50 {
+            w.step().unwrap();
+            let report = w.stage.check_narrow_phase(&w.narrow_phase);
+            assert!(report.interacting > 0);
+            seen += report.rapier_pairs;
+        }
+        (seen, w.states().unwrap())
+    };
+    let (with_group, a) = run(Some(31));
+    let (hook_only, b) = run(None);
+    assert_eq!(with_group, 0);
+    assert!(hook_only > 0);
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.center, y.center);
+        assert_eq!(x.omega, y.omega);
+    }
 }
 
 #[test]
@@ -712,6 +746,22 @@ fn errors_are_typed() {
         )
         .unwrap_err();
     assert!(matches!(e, DemError::Shape(_)));
+    let bodies_before = w.bodies.len();
+    let mut bad = stage();
+    bad.set_settings(DemSettings {
+        dem_group: Some(32),
+        ..Default::default()
+    });
+    let e = bad
+        .insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            RigidBodyBuilder::dynamic(),
+            DemCollider::new(sq.clone(), 1.0),
+        )
+        .unwrap_err();
+    assert_eq!(e, DemError::BadGroup(32));
+    assert_eq!(w.bodies.len(), bodies_before, "nothing inserted on error");
     let h = w
         .dem
         .insert_body(

@@ -25,6 +25,9 @@ pub enum DemError {
     /// No such collider in the set.
     #[error("unknown collider {0:?}")]
     UnknownCollider((u32, u32)),
+    /// A collision-group bit outside 0–31.
+    #[error("collision-group bit must be in 0..=31, got {0}")]
+    BadGroup(u8),
     /// The collider has no parent body.
     #[error("collider {0:?} has no parent body")]
     NoParent((u32, u32)),
@@ -77,6 +80,14 @@ pub struct DemSettings {
     /// Threads of the kernel's pair loop (1 = the calling thread; results are bitwise
     /// identical for any count; needs the crate's `parallel` feature to have an effect).
     pub threads: usize,
+    /// Collision-group bit (0–31) reserved for DEM colliders: a grain's collider gets that
+    /// group as its only membership and loses it from its filter, so Rapier's broad phase
+    /// never pairs two grains (they then cost Rapier nothing; the stage's own Verlet list
+    /// finds them). Other colliders touch grains as long as their filter has the bit (the
+    /// default filter has every bit). `None` leaves collision groups alone: DEM pairs then
+    /// reach Rapier's narrow phase and the hook turns them off. Applied when a grain is
+    /// registered.
+    pub dem_group: Option<u8>,
 }
 
 impl Default for DemSettings {
@@ -86,6 +97,7 @@ impl Default for DemSettings {
             verlet_skin: None,
             record_contacts: true,
             threads: 1,
+            dem_group: Some(31),
         }
     }
 }
@@ -129,5 +141,5 @@ impl DemEnergies {
 // The rotation rules are the kernel's own, so both engines turn bodies identically.
 #[cfg(any(feature = "f64", feature = "f32"))]
 pub(crate) use crate::kernel::integrate::{
-    half_rotor, richardson as richardson_step, rot_of_rotor, unwrap_angle,
+    half_rotor, half_turn_crossing, richardson as richardson_step, rot_of_rotor, unwrap_angle,
 };

@@ -9,8 +9,8 @@ use rapier::dynamics::{
     MultibodyJointSet, RigidBody, RigidBodyHandle, RigidBodySet, SoftBodySet,
 };
 use rapier::geometry::{
-    BroadPhaseBvh, ColliderBuilder, ColliderHandle, ColliderSet, NarrowPhase, SharedShape,
-    SolverFlags,
+    BroadPhaseBvh, ColliderBuilder, ColliderHandle, ColliderSet, Group, InteractionGroups,
+    InteractionTestMode, NarrowPhase, SharedShape, SolverFlags,
 };
 use rapier::math::{Real, Rotation, Vector};
 use rapier::pipeline::{
@@ -27,7 +27,7 @@ use crate::kernel::{
 use crate::scene::{RunSpec, Scene};
 
 use super::{
-    half_rotor, richardson_step, rot_of_rotor, unwrap_angle, CandidateReport, DemEnergies,
+    half_rotor, half_turn_crossing, richardson_step, rot_of_rotor, unwrap_angle, CandidateReport, DemEnergies,
     DemError, DemRotation, DemSettings,
 };
 
@@ -223,13 +223,21 @@ struct Entry {
     rotor: Vector2<f64>,
     /// (cos φ, sin φ): rotation since registration, as the forces see it.
     rot: Vector2<f64>,
-    /// Unwrapped rotation since registration.
-    phi: f64,
+    /// Whole turns of the rotation since registration, in units of 2π (φ = 2·arg(rotor) +
+    /// turns·2π; see [`Entry::phi`]).
+    turns: i64,
     /// The rotation the stage last wrote to (or read from) Rapier.
     written: (Real, Real),
     /// Whether the half-kick start has been applied.
     started: bool,
     dynamic: bool,
+}
+
+impl Entry {
+    /// Unwrapped rotation since registration.
+    fn phi(&self) -> f64 {
+        2.0 * self.rotor.y.atan2(self.rotor.x) + self.turns as f64 * std::f64::consts::TAU
+    }
 }
 
 /// Which colliders are DEM grains, by arena index: the hooks' O(1) lookup.
@@ -499,6 +507,15 @@ impl DemStage {
         }
     }
 
+    /// The collision group of DEM colliders, checked before anything is inserted.
+    fn dem_group(&self) -> Result<Option<Group>, DemError> {
+        match self.settings.dem_group {
+            Some(bit) if bit > 31 => Err(DemError::BadGroup(bit)),
+            Some(bit) => Ok(Some(Group::from_bits_retain(1u32 << bit))),
+            None => Ok(None),
+        }
+    }
+
     /// Creates a body from `body` and its DEM collider, and registers them.
     pub fn insert_body(
         &mut self,
@@ -507,6 +524,7 @@ impl DemStage {
         body: impl Into<RigidBody>,
         grain: DemCollider,
     ) -> Result<DemHandle, DemError> {
+        self.dem_group()?;
         let kb = grain.kernel_body()?;
         let shape = collider_shape(&grain.shape)?;
         let handle = bodies.insert(body);
@@ -523,6 +541,7 @@ impl DemStage {
         body: RigidBodyHandle,
         grain: DemCollider,
     ) -> Result<DemHandle, DemError> {
+        self.dem_group()?;
         if !bodies.contains(body) {
             return Err(DemError::UnknownBody(raw_body(body)));
         }
@@ -545,6 +564,7 @@ impl DemStage {
         collider: ColliderHandle,
         grain: DemCollider,
     ) -> Result<DemHandle, DemError> {
+        self.dem_group()?;
         let co = colliders
             .get(collider)
             .ok_or(DemError::UnknownCollider(raw_collider(collider)))?;
@@ -567,9 +587,18 @@ impl DemStage {
         kb: Body,
         angle: Option<f64>,
     ) -> Result<DemHandle, DemError> {
+        let dem_group = self.dem_group()?;
         if let Some(co) = colliders.get_mut(collider) {
             co.set_active_hooks(co.active_hooks() | ActiveHooks::FILTER_CONTACT_PAIRS);
             co.set_density(0.0);
+            if let Some(g) = dem_group {
+                let old = co.collision_groups();
+                co.set_collision_groups(InteractionGroups::new(
+                    g,
+                    old.filter.difference(g),
+                    InteractionTestMode::And,
+                ));
+            }
         }
         let rb = bodies
             .get_mut(body)
@@ -620,7 +649,7 @@ impl DemStage {
             z0,
             rotor: Vector2::new(1.0, 0.0),
             rot: Vector2::new(1.0, 0.0),
-            phi: 0.0,
+            turns: 0,
             written: (z.re, z.im),
             started: false,
             dynamic,
@@ -702,9 +731,11 @@ impl DemStage {
                 let (c, s) = (to64(z.re), to64(z.im));
                 let r = Vector2::new(c * e.z0.x + s * e.z0.y, s * e.z0.x - c * e.z0.y);
                 let r = r * (1.0 / r.norm_squared().sqrt());
-                e.phi = unwrap_angle(e.phi, r.y.atan2(r.x));
+                let phi = unwrap_angle(e.phi(), r.y.atan2(r.x));
                 e.rot = r;
-                e.rotor = half_rotor(e.phi);
+                e.rotor = half_rotor(phi);
+                e.turns = ((phi - 2.0 * e.rotor.y.atan2(e.rotor.x)) / std::f64::consts::TAU)
+                    .round() as i64;
                 e.written = (z.re, z.im);
             }
             let pose = Pose {
@@ -786,24 +817,27 @@ impl DemStage {
     /// velocity; tracks the continuous angles.
     pub fn finish_step(&mut self, bodies: &mut RigidBodySet, dt: Real) -> Result<(), DemError> {
         let dt = to64(dt);
+        let richardson = self.settings.rotation == DemRotation::Richardson;
         for e in self.entries.iter_mut() {
-            let Some(rb) = bodies.get(e.handle.body) else {
-                return Err(DemError::MissingBody(raw_body(e.handle.body)));
-            };
-            if !(e.dynamic && self.settings.rotation == DemRotation::Richardson) {
+            if !(e.dynamic && richardson) {
+                if !bodies.contains(e.handle.body) {
+                    return Err(DemError::MissingBody(raw_body(e.handle.body)));
+                }
                 continue;
             }
+            let Some(rb) = bodies.get_mut(e.handle.body) else {
+                return Err(DemError::MissingBody(raw_body(e.handle.body)));
+            };
             let omega = to64(rb.angvel());
-            e.rotor = richardson_step(e.rotor, omega * dt * 0.5);
+            let old = e.rotor;
+            e.rotor = richardson_step(old, omega * dt * 0.5);
+            e.turns += half_turn_crossing(old, e.rotor);
             e.rot = rot_of_rotor(e.rotor);
-            e.phi = unwrap_angle(e.phi, 2.0 * e.rotor.y.atan2(e.rotor.x));
             let (c0, s0) = (e.z0.x, e.z0.y);
             let (c, s) = (e.rot.x, e.rot.y);
             let z = Rotation::from_cos_sin_unchecked(real(c0 * c - s0 * s), real(s0 * c + c0 * s));
             e.written = (z.re, z.im);
-            if let Some(rb) = bodies.get_mut(e.handle.body) {
-                rb.set_rotation(z, false);
-            }
+            rb.set_rotation(z, false);
         }
         self.steps += 1;
         self.fresh = false;
@@ -942,7 +976,7 @@ impl DemStage {
         }
         Ok(BodyState {
             center: vec64(rb.translation()),
-            theta: e.theta0 + e.phi,
+            theta: e.theta0 + e.phi(),
             velocity,
             omega,
         })
