@@ -305,6 +305,7 @@ pub fn bench(
     let n = scene.bodies.len();
     let mem_before = peak_memory_bytes().unwrap_or(0);
     let mut pair_evals = 0u64;
+    let mut rebuilds: Option<u64> = None;
     #[allow(unused_mut)] // only the Rapier engines fill it
     let mut split: Option<[Duration; 3]> = None;
     // The same timed loop for both Rapier precisions (the plugin is one source per precision).
@@ -337,10 +338,12 @@ pub fn bench(
             let mut sim = scene.simulation(spec.dt, RotationRule::Richardson);
             sim.field.set_threads(threads);
             let t0 = Instant::now();
+            let builds0 = sim.field.neighbors().builds();
             for _ in 0..steps {
                 sim.step();
                 pair_evals += sim.field.neighbors().pairs().len() as u64;
             }
+            rebuilds = Some(sim.field.neighbors().builds() - builds0);
             t0.elapsed()
         }
         #[cfg(feature = "f64")]
@@ -389,6 +392,13 @@ pub fn bench(
         (n as u64 * steps) as f64 / secs
     );
     let _ = writeln!(out, "pair evaluations/s: {:.4e}", pair_evals as f64 / secs);
+    if let Some(b) = rebuilds {
+        let _ = writeln!(
+            out,
+            "Verlet list: {b} builds in {steps} steps, {:.1} pairs per body",
+            pair_evals as f64 / (steps as f64 * n.max(1) as f64)
+        );
+    }
     if let Some([f, r, o]) = split {
         let per = |d: Duration| 1e3 * d.as_secs_f64() / steps as f64;
         let _ = writeln!(

@@ -513,6 +513,12 @@ impl ForceField {
 
     /// Computes all pair forces for the given poses and velocities (one each per body).
     pub fn compute(&mut self, poses: &[Pose], twists: &[Twist]) -> &Forces {
+        let pool = self.pool();
+        super::par::in_pool(pool.as_deref(), || self.compute_on_pool(poses, twists));
+        &self.forces
+    }
+
+    fn compute_on_pool(&mut self, poses: &[Pose], twists: &[Twist]) {
         let n = self.len();
         debug_assert_eq!(poses.len(), n);
         debug_assert_eq!(twists.len(), n);
@@ -634,7 +640,6 @@ impl ForceField {
             self.springs
                 .replace_from(used.iter().map(|c| &c.springs[..]));
         }
-        &self.forces
     }
 }
 

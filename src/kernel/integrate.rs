@@ -226,6 +226,11 @@ impl Simulation {
 
     /// One velocity-Verlet step: half kick, drift, rotate, forces at (x(n+1), v(n+½)), half kick.
     pub fn step(&mut self) {
+        let pool = self.field.pool();
+        super::par::in_pool(pool.as_deref(), || self.step_on_pool());
+    }
+
+    fn step_on_pool(&mut self) {
         let dt = self.dt;
         let rotation = self.rotation;
         let block = Motion {

@@ -54,3 +54,15 @@ pub(crate) fn cut<T>(s: &mut [T], mid: usize) -> (&mut [T], &mut [T]) {
         s.split_at_mut(mid)
     }
 }
+
+/// Runs `f` on `pool` (directly when already on one of its threads, or without a pool):
+/// wrapping a whole step hands it to the pool once, so its parallel loops do not each pay a
+/// cross-thread wake-up.
+pub(crate) fn in_pool<R: Send>(pool: Option<&Pool>, f: impl FnOnce() -> R + Send) -> R {
+    #[cfg(feature = "parallel")]
+    if let Some(pool) = pool {
+        return pool.install(f);
+    }
+    let _ = pool;
+    f()
+}
