@@ -127,7 +127,6 @@ pub struct ForceField {
     springs: HistoryStore,
     incidence: Incidence,
     results: Vec<PairResult>,
-    energies: Vec<f64>,
     work: Vec<PairWork>,
     chunks: Vec<Chunk>,
     threads: usize,
@@ -185,6 +184,12 @@ struct TransformBlock<'a> {
     edges: &'a mut [EdgeGeom],
     poses: &'a [Pose],
     centers: &'a mut [Vector2<f64>],
+    /// Verlet anchors of the block's bodies (empty when a rebuild is due anyway).
+    anchors: &'a [Vector2<f64>],
+    /// Squared displacement from the anchor beyond which the list is rebuilt.
+    limit2: f64,
+    /// Set when some body moved beyond the limit (or is NaN).
+    moved: &'a std::sync::atomic::AtomicBool,
 }
 
 impl super::par::Split for TransformBlock<'_> {
@@ -198,6 +203,7 @@ impl super::par::Split for TransformBlock<'_> {
         let (e0, e1) = self.edges.split_at_mut(v);
         let (p0, p1) = self.poses.split_at(mid);
         let (c0, c1) = self.centers.split_at_mut(mid);
+        let (a0, a1) = super::par::cut_ref(self.anchors, mid);
         (
             Self {
                 vertex_start: &self.vertex_start[..=mid],
@@ -206,6 +212,9 @@ impl super::par::Split for TransformBlock<'_> {
                 edges: e0,
                 poses: p0,
                 centers: c0,
+                anchors: a0,
+                limit2: self.limit2,
+                moved: self.moved,
             },
             Self {
                 vertex_start: &self.vertex_start[mid..],
@@ -214,6 +223,9 @@ impl super::par::Split for TransformBlock<'_> {
                 edges: e1,
                 poses: p1,
                 centers: c1,
+                anchors: a1,
+                limit2: self.limit2,
+                moved: self.moved,
             },
         )
     }
@@ -222,6 +234,14 @@ impl super::par::Split for TransformBlock<'_> {
 impl TransformBlock<'_> {
     fn run(self) {
         let base = self.vertex_start[0] as usize;
+        // The Verlet displacement check rides along (each thread checks its own bodies).
+        let moved = self.anchors.iter().zip(self.poses).any(|(a, p)| {
+            let d2 = (p.center - a).norm_squared();
+            d2.is_nan() || d2 > self.limit2
+        });
+        if moved {
+            self.moved.store(true, std::sync::atomic::Ordering::Relaxed);
+        }
         for (k, pose) in self.poses.iter().enumerate() {
             self.centers[k] = pose.center;
             let (c, s) = (pose.rot.x, pose.rot.y);
@@ -293,7 +313,7 @@ impl GatherBlock<'_> {
         let fraige = !work.is_empty();
         for k in 0..self.force.len() {
             let mine = &entries[self.start[k] as usize..self.start[k + 1] as usize];
-            let (mut f, mut t) = (self.force[k], self.torque[k]);
+            let (mut f, mut t) = (Vector2::zeros(), 0.0);
             for &e in mine {
                 let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
                 let r = &results[p];
@@ -308,8 +328,8 @@ impl GatherBlock<'_> {
             self.force[k] = f;
             self.torque[k] = t;
             if fraige {
-                let (mut jf, mut jt) = (self.ja_force[k], self.ja_torque[k]);
-                let (mut df, mut dt) = (self.diss_force[k], self.diss_torque[k]);
+                let (mut jf, mut jt) = (Vector2::zeros(), 0.0);
+                let (mut df, mut dt) = (Vector2::zeros(), 0.0);
                 for &e in mine {
                     let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
                     let w = &work[p];
@@ -351,6 +371,8 @@ struct PairOut {
 #[derive(Debug, Clone, Default)]
 #[repr(align(128))]
 struct Chunk {
+    /// Sum of the chunk's pair energies, in pair order.
+    energy: f64,
     lammps: PairScratch,
     fraige: FraigeScratch,
     applied: Vec<AppliedContact>,
@@ -410,7 +432,6 @@ impl ForceField {
             neighbors: VerletList::new(skin),
             incidence: Incidence::default(),
             results: Vec::new(),
-            energies: Vec::new(),
             work: Vec::new(),
             chunks: Vec::new(),
             threads: 1,
@@ -528,6 +549,8 @@ impl ForceField {
         // §2.1: space-frame vertices once per evaluation, p = x + R·b.
         self.centers.resize(n, Vector2::zeros());
         let nv = self.vertex_start[n] as usize;
+        let moved = std::sync::atomic::AtomicBool::new(false);
+        let anchors = self.neighbors.anchors();
         let block = TransformBlock {
             vertex_start: &self.vertex_start[..=n],
             reference: &self.reference[..nv],
@@ -535,19 +558,31 @@ impl ForceField {
             edges: &mut self.edges[..nv],
             poses: &poses[..n],
             centers: &mut self.centers[..n],
+            anchors: if anchors.len() == n { anchors } else { &[] },
+            limit2: self.neighbors.rebuild_limit2(),
+            moved: &moved,
         };
         super::par::for_blocks(pool, block, &|_, b| b.run());
-        let rebuilt = self
-            .neighbors
-            .update(&self.centers, &self.reach[..n], self.style.cutoff);
+        let rebuilt = self.neighbors.update_checked(
+            &self.centers,
+            &self.reach[..n],
+            self.style.cutoff,
+            moved.into_inner(),
+        );
         let fraige = self.model == Model::Fraige;
+        let pairs = self.neighbors.pairs();
+        let nchunks = pairs.len().div_ceil(CHUNK);
+        let parallel = pool.is_some() && nchunks > 1;
         let f = &mut self.forces;
+        // The parallel gather overwrites every sum; the sequential pass adds into zeros.
         for (v, used) in [
             (&mut f.force, true),
             (&mut f.ja_force, fraige),
             (&mut f.diss_force, fraige),
         ] {
-            v.clear();
+            if !parallel {
+                v.clear();
+            }
             v.resize(if used { n } else { 0 }, Vector2::zeros());
         }
         for (v, used) in [
@@ -555,12 +590,13 @@ impl ForceField {
             (&mut f.ja_torque, fraige),
             (&mut f.diss_torque, fraige),
         ] {
-            v.clear();
+            if !parallel {
+                v.clear();
+            }
             v.resize(if used { n } else { 0 }, 0.0);
         }
         f.energy = 0.0;
         f.contacts.clear();
-        let pairs = self.neighbors.pairs();
         let ctx = PairContext {
             model: self.model,
             style: &self.style,
@@ -579,8 +615,6 @@ impl ForceField {
             body_type: &self.body_type,
             twists,
         };
-        let nchunks = pairs.len().div_ceil(CHUNK);
-        let parallel = pool.is_some() && nchunks > 1;
         let used = if parallel { nchunks } else { 1 };
         if self.chunks.len() < used {
             self.chunks.resize_with(used, Chunk::default);
@@ -591,7 +625,6 @@ impl ForceField {
             }
             // Every entry is overwritten by its pair, so the buffers are only resized.
             self.results.resize(pairs.len(), PairResult::default());
-            self.energies.resize(pairs.len(), 0.0);
             self.work
                 .resize(if fraige { pairs.len() } else { 0 }, PairWork::default());
             evaluate_parallel(
@@ -599,13 +632,14 @@ impl ForceField {
                 &ctx,
                 pairs,
                 &mut self.results,
-                &mut self.energies,
                 &mut self.work,
                 &mut self.chunks[..nchunks],
             );
-            // Reduction: each body sums its pairs in pair order, and the energy runs over the
-            // pairs in order, so the sums equal those of the sequential path bit for bit.
-            f.energy = self.energies.iter().sum();
+            // Reduction: each body sums its pairs in pair order, and the energy is the sum of
+            // the chunks' sums in order, so both equal the sequential path's bit for bit.
+            for c in &self.chunks[..nchunks] {
+                f.energy += c.energy;
+            }
             let block = GatherBlock {
                 start: &self.incidence.start[..=n],
                 force: &mut f.force,
@@ -619,15 +653,21 @@ impl ForceField {
             super::par::for_blocks(pool, block, &|_, b| b.run(entries, results, work));
         } else {
             // One pass on this thread, each pair added into the bodies as it is evaluated.
+            // The energy is summed per chunk of pairs, as in the parallel path.
             let chunk = &mut self.chunks[0];
             chunk.contacts.clear();
             chunk.springs.clear();
             let mut o = PairOut::default();
-            for &(i, j) in pairs {
-                let (i, j) = (i as usize, j as usize);
-                if evaluate_one(&ctx, i, j, chunk, &mut o) {
-                    add_pair(f, i, j, &o, fraige);
+            for part in pairs.chunks(CHUNK) {
+                let mut energy = 0.0;
+                for &(i, j) in part {
+                    let (i, j) = (i as usize, j as usize);
+                    if evaluate_one(&ctx, i, j, chunk, &mut o) {
+                        add_pair(f, i, j, &o, fraige);
+                        energy += o.r.energy;
+                    }
                 }
+                f.energy += energy;
             }
         }
         let used = &self.chunks[..used];
@@ -651,7 +691,6 @@ fn add_pair(f: &mut Forces, i: usize, j: usize, o: &PairOut, fraige: bool) {
     f.torque[i] += r.torque_i;
     f.force[j] += r.force_j;
     f.torque[j] += r.torque_j;
-    f.energy += r.energy;
     if fraige {
         f.ja_force[i] += w.ja_force_i;
         f.ja_force[j] -= w.ja_force_i;
@@ -671,24 +710,24 @@ fn evaluate_parallel(
     ctx: &PairContext,
     pairs: &[(u32, u32)],
     results: &mut [PairResult],
-    energies: &mut [f64],
     work: &mut [PairWork],
     chunks: &mut [Chunk],
 ) {
     let run = |pairs: &[(u32, u32)],
                results: &mut [PairResult],
-               energies: &mut [f64],
                work: &mut [PairWork],
                chunk: &mut Chunk| {
         chunk.contacts.clear();
         chunk.springs.clear();
+        chunk.energy = 0.0;
         let mut o = PairOut::default();
         for (k, &(i, j)) in pairs.iter().enumerate() {
-            if !evaluate_one(ctx, i as usize, j as usize, chunk, &mut o) {
+            if evaluate_one(ctx, i as usize, j as usize, chunk, &mut o) {
+                chunk.energy += o.r.energy;
+            } else {
                 o = PairOut::default();
             }
             results[k] = o.r;
-            energies[k] = o.r.energy;
             if let Some(w) = work.get_mut(k) {
                 *w = o.work;
             }
@@ -700,23 +739,21 @@ fn evaluate_parallel(
         pool.install(|| {
             let base = results
                 .par_chunks_mut(CHUNK)
-                .zip(energies.par_chunks_mut(CHUNK))
                 .zip(pairs.par_chunks(CHUNK))
                 .zip(chunks.par_iter_mut());
             // Work slices only exist for the corrected law.
             if work.is_empty() {
-                base.for_each(|(((r, e), p), chunk)| run(p, r, e, &mut [], chunk));
+                base.for_each(|((r, p), chunk)| run(p, r, &mut [], chunk));
             } else {
                 base.zip(work.par_chunks_mut(CHUNK))
-                    .for_each(|((((r, e), p), chunk), w)| run(p, r, e, w, chunk));
+                    .for_each(|(((r, p), chunk), w)| run(p, r, w, chunk));
             }
         });
         return;
     }
     let _ = pool;
-    for ((((r, e), p), chunk), w) in results
+    for (((r, p), chunk), w) in results
         .chunks_mut(CHUNK)
-        .zip(energies.chunks_mut(CHUNK))
         .zip(pairs.chunks(CHUNK))
         .zip(chunks.iter_mut())
         .zip(
@@ -724,7 +761,7 @@ fn evaluate_parallel(
                 .chain(std::iter::repeat_with(|| &mut [][..])),
         )
     {
-        run(p, r, e, w, chunk);
+        run(p, r, w, chunk);
     }
 }
 

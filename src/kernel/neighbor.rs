@@ -54,8 +54,35 @@ impl VerletList {
         true
     }
 
+    /// Like [`Self::update`], with the displacement check done by the caller: `moved` is true
+    /// if some centre moved more than half the skin from its anchor ([`Self::anchors`],
+    /// [`Self::rebuild_limit2`]) or is NaN.
+    pub fn update_checked(
+        &mut self,
+        centers: &[Vector2<f64>],
+        reach: &[f64],
+        extra: f64,
+        moved: bool,
+    ) -> bool {
+        if self.anchor.len() == centers.len() && !moved {
+            return false;
+        }
+        self.build(centers, reach, extra);
+        true
+    }
+
+    /// Centres at the last build.
+    pub fn anchors(&self) -> &[Vector2<f64>] {
+        &self.anchor
+    }
+
+    /// Squared displacement from the anchor beyond which the list must be rebuilt.
+    pub fn rebuild_limit2(&self) -> f64 {
+        0.25 * self.skin * self.skin
+    }
+
     fn moved_too_far(&self, centers: &[Vector2<f64>]) -> bool {
-        let limit2 = 0.25 * self.skin * self.skin;
+        let limit2 = self.rebuild_limit2();
         centers.iter().zip(&self.anchor).any(|(c, a)| {
             // NaN counts as moved too far.
             let d2 = (c - a).norm_squared();

@@ -66,3 +66,12 @@ pub(crate) fn in_pool<R: Send>(pool: Option<&Pool>, f: impl FnOnce() -> R + Send
     let _ = pool;
     f()
 }
+
+/// Read-only version of [`cut`].
+pub(crate) fn cut_ref<T>(s: &[T], mid: usize) -> (&[T], &[T]) {
+    if s.is_empty() {
+        (s, &[])
+    } else {
+        s.split_at(mid)
+    }
+}
