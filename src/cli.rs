@@ -306,6 +306,7 @@ pub fn bench(
     let mem_before = peak_memory_bytes().unwrap_or(0);
     let mut pair_evals = 0u64;
     let mut rebuilds: Option<u64> = None;
+    let mut state_bytes: Option<usize> = None;
     #[allow(unused_mut)] // only the Rapier engines fill it
     let mut split: Option<[Duration; 3]> = None;
     // The same timed loop for both Rapier precisions (the plugin is one source per precision).
@@ -344,6 +345,7 @@ pub fn bench(
                 pair_evals += sim.field.neighbors().pairs().len() as u64;
             }
             rebuilds = Some(sim.field.neighbors().builds() - builds0);
+            state_bytes = Some(sim.memory_bytes());
             t0.elapsed()
         }
         #[cfg(feature = "f64")]
@@ -409,12 +411,20 @@ pub fn bench(
             per(o)
         );
     }
+    if let Some(b) = state_bytes {
+        let _ = writeln!(
+            out,
+            "state memory: {:.1} MB ({:.0} bytes/body: bodies, motion, force stage, Verlet list)",
+            b as f64 / 1e6,
+            b as f64 / n.max(1) as f64
+        );
+    }
     if let Some(p) = peak {
         let _ = writeln!(
             out,
-            "peak memory: {:.1} MB ({:.0} bytes/body above the start)",
+            "peak memory: {:.1} MB (whole process, including the parsed JSON scene: {:.1} MB before the run)",
             p as f64 / 1e6,
-            p.saturating_sub(mem_before) as f64 / n.max(1) as f64
+            mem_before as f64 / 1e6
         );
     }
     Ok(out.trim_end().to_string())

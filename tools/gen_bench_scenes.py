@@ -12,6 +12,9 @@
   (rounded radius 0.1) 1.25 apart (surface gap 0.05), cutoff 0.1, k_n 100, k_na 2.
 - pile_N (N = 1000, 10000, 100000): a dense pile of mixed rounded polygons (triangles to
   hexagons, rods, disks) on a jittered grid with small overlaps, cohesive, damped.
+- hopper_N (N = 2000, 20000 grains): the pile's shapes packed on a grid inside a V funnel
+  of fixed rods (60 degrees, outlet 3 wide, open), gravity (0, -1): the hopper discharge.
+  N counts the grains; the walls add a few hundred fixed rods.
 Scenes above 20,000 bodies are only written with --big (they are not checked in).
 """
 
@@ -91,6 +94,59 @@ def pile(n, rng):
             "bodies": out, "steps": 500, "dt": 0.0005, "snapshot_every": 500}
 
 
+def hopper(n, rng):
+    """n grains (the pile's mixed shapes) packed inside a V funnel of fixed rods, gravity on:
+    the outlet is open from the first step, so the run is a discharge.
+
+    Walls: rods of length 0.9 (rounded radius 0.1) every 1.2 along the wall (surface gaps of
+    0.1, beyond the cutoff, far below a grain), so that no wall body is long (a long body
+    would inflate every Verlet cell). Walls at 60 degrees, outlet 3.0 wide. Grains 0.82 apart
+    (circumscribed diameter 0.8 + gap 0.02, inside the cohesive cutoff).
+    """
+    rr_wall, seg, pitch, outlet, h = 0.1, 0.9, 1.2, 3.0, 0.82
+    ang = math.radians(60.0)
+    cot = math.cos(ang) / math.sin(ang)
+    grains = []
+    j = 0
+    while len(grains) < n:
+        y = 0.5 + h * j
+        hw = 0.5 * outlet + y * cot - 0.6  # wall clearance: rod + grain radius + margin
+        m = int(math.floor((2.0 * hw) / h))
+        for i in range(m):
+            if len(grains) == n:
+                break
+            kind = rng.randrange(6)
+            rr = 0.05
+            if kind == 0:
+                verts, rr = [[0.0, 0.0]], 0.4
+            elif kind == 1:
+                verts = [[-0.3, 0.0], [0.3, 0.0]]
+            else:
+                q = kind + 1
+                verts = [[0.35 * math.cos(2 * math.pi * t / q), 0.35 * math.sin(2 * math.pi * t / q)]
+                         for t in range(q)]
+            x = -0.5 * h * (m - 1) + h * i
+            grains.append(body((x, y), [[round(a, 12), round(b, 12)] for a, b in verts], rr,
+                               theta=rng.uniform(-math.pi, math.pi),
+                               v=(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05))))
+        j += 1
+    top = 0.5 + h * j + 2.0
+    length = top / math.sin(ang)
+    walls = []
+    for sgn in (-1.0, 1.0):
+        dx, dy = sgn * math.cos(ang), math.sin(ang)
+        hx, hy = 0.5 * seg * dx, 0.5 * seg * dy
+        for k in range(int(math.ceil(length / pitch))):
+            c = (sgn * 0.5 * outlet + dx * pitch * (k + 0.5), dy * pitch * (k + 0.5))
+            w = body(c, [[round(-hx, 12), round(-hy, 12)], [round(hx, 12), round(hy, 12)]], rr_wall)
+            w["fixed"] = True
+            walls.append(w)
+    return {"model": "lammps-2025", "gravity": [0.0, -1.0],
+            "params": {"c_n": 0.5, "c_t": 0.2, "mu": 0.2, "delta_ua": 0.5, "cutoff": 0.05,
+                       "k_n": 1000.0, "k_na": 10.0},
+            "bodies": walls + grains, "steps": 500, "dt": 0.0005, "snapshot_every": 500}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seed", type=int, default=1)
@@ -99,7 +155,7 @@ def main():
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     jobs = [("squares", squares, (32, 512, 8192)), ("lattice", lattice, (1024, 10000, 100000)),
-            ("pile", pile, (1000, 10000, 100000))]
+            ("pile", pile, (1000, 10000, 100000)), ("hopper", hopper, (2000, 20000))]
     for name, fn, sizes in jobs:
         for n in sizes:
             if n > 20000 and not a.big:

@@ -45,6 +45,11 @@ pub struct WorkTally {
 }
 
 impl WorkTally {
+    /// Heap bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        super::par::heap_bytes(&self.prev)
+    }
+
     /// Remembers the non-conservative loads of an evaluation without adding work (the start).
     pub fn start(&mut self, forces: &Forces) {
         self.prev.clear();
@@ -495,6 +500,49 @@ impl ForceField {
         return self.pool.clone();
         #[cfg(not(feature = "parallel"))]
         None
+    }
+
+    /// Heap bytes held by the force stage: body data, vertices, Verlet list, per-pair
+    /// buffers, scratch, springs and the last forces.
+    pub fn memory_bytes(&self) -> usize {
+        use super::par::heap_bytes as h;
+        let f = &self.forces;
+        let chunks: usize = self
+            .chunks
+            .iter()
+            .map(|c| {
+                c.lammps.memory_bytes()
+                    + c.fraige.memory_bytes()
+                    + h(&c.applied)
+                    + h(&c.contacts)
+                    + h(&c.springs)
+            })
+            .sum();
+        h(&self.rounded)
+            + h(&self.enclosing)
+            + h(&self.bound)
+            + h(&self.reach)
+            + h(&self.body_type)
+            + h(&self.vertex_start)
+            + h(&self.reference)
+            + h(&self.world)
+            + h(&self.edges)
+            + h(&self.centers)
+            + self.neighbors.memory_bytes()
+            + self.springs.memory_bytes()
+            + h(&self.incidence.start)
+            + h(&self.incidence.entries)
+            + h(&self.results)
+            + h(&self.work)
+            + h(&self.chunks)
+            + chunks
+            + h(&f.force)
+            + h(&f.torque)
+            + h(&f.contacts)
+            + h(&f.ja_force)
+            + h(&f.ja_torque)
+            + h(&f.diss_force)
+            + h(&f.diss_torque)
     }
 
     /// Number of threads of the pair loop.

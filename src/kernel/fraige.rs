@@ -228,6 +228,11 @@ pub struct HistoryStore {
 }
 
 impl HistoryStore {
+    /// Heap bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        super::par::heap_bytes(&self.springs)
+    }
+
     /// Number of live springs.
     pub fn len(&self) -> usize {
         self.springs.len()
@@ -274,6 +279,13 @@ pub struct HistoryParams {
 #[derive(Debug, Clone, Default)]
 pub struct FraigeScratch {
     candidates: Vec<Candidate>,
+}
+
+impl FraigeScratch {
+    /// Heap bytes held.
+    pub(crate) fn memory_bytes(&self) -> usize {
+        super::par::heap_bytes(&self.candidates)
+    }
 }
 
 /// Non-conservative parts of a pair's forces, per body, for the work tallies.

@@ -136,6 +136,24 @@ impl Simulation {
             - self.work.w_diss
     }
 
+    /// Heap bytes held by the run: bodies and shapes, motion state, the force stage.
+    pub fn memory_bytes(&self) -> usize {
+        use super::par::heap_bytes as h;
+        let shapes: usize = self.bodies.iter().map(|b| h(&b.shape.vertices)).sum();
+        h(&self.bodies)
+            + shapes
+            + h(&self.poses)
+            + h(&self.twists)
+            + h(&self.rotor)
+            + h(&self.theta0)
+            + h(&self.turns)
+            + h(&self.angmom)
+            + h(&self.force)
+            + h(&self.torque)
+            + self.work.memory_bytes()
+            + self.field.memory_bytes()
+    }
+
     /// Steps taken so far.
     pub fn step_count(&self) -> u64 {
         self.step

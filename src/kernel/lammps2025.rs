@@ -34,6 +34,13 @@ pub struct PairScratch {
     contacts: Vec<PendingContact>,
 }
 
+impl PairScratch {
+    /// Heap bytes held.
+    pub(crate) fn memory_bytes(&self) -> usize {
+        super::par::heap_bytes(&self.contacts)
+    }
+}
+
 /// Evaluates one pair (i < j by index) with the 2025 rules; `records` receives every
 /// interaction when given.
 pub fn evaluate_pair(

@@ -35,6 +35,16 @@ impl VerletList {
         &self.pairs
     }
 
+    /// Heap bytes held (pairs, anchors and the cell-list scratch).
+    pub fn memory_bytes(&self) -> usize {
+        use super::par::heap_bytes;
+        heap_bytes(&self.pairs)
+            + heap_bytes(&self.anchor)
+            + heap_bytes(&self.cell_of)
+            + heap_bytes(&self.cell_start)
+            + heap_bytes(&self.order)
+    }
+
     /// How many times the list has been built.
     pub fn builds(&self) -> u64 {
         self.builds

@@ -11,6 +11,11 @@ pub(crate) type Pool = rayon::ThreadPool;
 #[derive(Debug)]
 pub(crate) struct Pool;
 
+/// Heap bytes held by a vector (its capacity).
+pub(crate) fn heap_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
+}
+
 /// Bodies per block below which a loop is not split further.
 pub(crate) const BODY_BLOCK: usize = 1024;
 
