@@ -32,7 +32,8 @@ pub(crate) trait Split: Sized + Send {
 pub(crate) fn for_blocks<S: Split>(pool: Option<&Pool>, bundle: S, f: &(impl Fn(usize, S) + Sync)) {
     #[cfg(feature = "parallel")]
     if let Some(pool) = pool.filter(|_| bundle.bodies() >= 2 * BODY_BLOCK) {
-        pool.install(|| split_run(0, bundle, f));
+        let parts = pool.current_num_threads();
+        pool.install(|| split_run(0, bundle, parts, f));
         return;
     }
     let _ = pool;
@@ -40,15 +41,20 @@ pub(crate) fn for_blocks<S: Split>(pool: Option<&Pool>, bundle: S, f: &(impl Fn(
 }
 
 #[cfg(feature = "parallel")]
-fn split_run<S: Split>(first: usize, bundle: S, f: &(impl Fn(usize, S) + Sync)) {
+fn split_run<S: Split>(first: usize, bundle: S, parts: usize, f: &(impl Fn(usize, S) + Sync)) {
     let n = bundle.bodies();
-    if n < 2 * BODY_BLOCK {
+    // One part per thread: each split is a hand-off between threads, which costs.
+    if n < 2 * BODY_BLOCK || parts < 2 {
         f(first, bundle);
         return;
     }
     let mid = n / 2;
     let (a, b) = bundle.split(mid);
-    rayon::join(|| split_run(first, a, f), || split_run(first + mid, b, f));
+    let (pa, pb) = (parts / 2, parts - parts / 2);
+    rayon::join(
+        || split_run(first, a, pa, f),
+        || split_run(first + mid, b, pb, f),
+    );
 }
 
 /// Cuts a per-body slice at `mid`; an empty slice (an unused output) stays empty on both sides.
