@@ -28,6 +28,9 @@ pub enum CliError {
     /// The run produced a non-finite number.
     #[error("{0}")]
     NonFinite(String),
+    /// `export-lammps` failed.
+    #[error(transparent)]
+    Export(#[from] crate::export::ExportError),
     /// Recording failed (feature `rerun`).
     #[cfg(feature = "rerun")]
     #[error(transparent)]

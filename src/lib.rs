@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod cli;
+pub mod export;
 pub mod kernel;
 pub mod rapier;
 pub mod record;

@@ -1,4 +1,5 @@
-//! The `rapier-dem` command-line tool: `forces`, `run`, `record`, `bench` on JSON scenes.
+//! The `rapier-dem` command-line tool: `forces`, `run`, `record`, `bench`, `export-lammps` on
+//! JSON scenes.
 
 use std::process::ExitCode;
 
@@ -66,6 +67,17 @@ enum Command {
         #[arg(long)]
         steps: Option<u64>,
     },
+    /// Write the scene as a LAMMPS data file + input script (DIR/data.scene, DIR/in.scene).
+    #[command(name = "export-lammps")]
+    ExportLammps {
+        /// Scene file (model "lammps-2025").
+        scene: String,
+        /// Output directory (created if missing).
+        dir: String,
+        /// Steps to run (default: the scene's `steps`).
+        #[arg(long)]
+        steps: Option<u64>,
+    },
     /// Integrate the scene as `run` does and write a Rerun recording (.rrd).
     #[cfg(feature = "rerun")]
     Record {
@@ -95,6 +107,9 @@ fn main() -> ExitCode {
             threads,
             steps,
         } => cli::bench(&scene, engine.into(), steps, threads),
+        Command::ExportLammps { scene, dir, steps } => {
+            rapier_dem::export::export_lammps(&scene, &dir, steps).map_err(cli::CliError::from)
+        }
         #[cfg(feature = "rerun")]
         Command::Record {
             scene,

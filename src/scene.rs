@@ -179,6 +179,8 @@ pub struct Scene {
     pub states: Vec<BodyState>,
     /// Friction history (corrected law only).
     pub history: Option<FrictionHistory>,
+    default_coeff: PairCoeff,
+    pair_coeff_entries: Vec<(u32, u32, PairCoeff)>,
     steps: Option<i64>,
     dt: Option<f64>,
     snapshot_every: Option<i64>,
@@ -381,12 +383,14 @@ impl Scene {
             }
         };
         let mut coeffs = CoeffTable::new(max_type as usize, default);
+        let mut pair_coeff_entries = Vec::with_capacity(entries.len());
         for (k, e) in entries.iter().enumerate() {
             let c = PairCoeff {
                 k_n: cx.at_least(&format!("pair_coeff[{k}].k_n"), e.k_n, 0.0, true)?,
                 k_na: cx.at_least(&format!("pair_coeff[{k}].k_na"), e.k_na, 0.0, false)?,
             };
             coeffs.set(e.types[0] as u32, e.types[1] as u32, c);
+            pair_coeff_entries.push((e.types[0] as u32, e.types[1] as u32, c));
             if let Some(k_t) = e.k_t {
                 let path = format!("pair_coeff[{k}].k_t");
                 let k_t = cx.at_least(&path, k_t, 0.0, true)?;
@@ -408,10 +412,32 @@ impl Scene {
             bodies,
             states,
             history,
+            default_coeff: default,
+            pair_coeff_entries,
             steps: raw.steps,
             dt: raw.dt,
             snapshot_every: raw.snapshot_every,
         })
+    }
+
+    /// The default `pair_coeff * *` (the `k_n`, `k_na` of `params`).
+    pub fn default_coeff(&self) -> PairCoeff {
+        self.default_coeff
+    }
+
+    /// The `pair_coeff` entries as written in the file, in file order: `(I, J, coeffs)`.
+    pub fn pair_coeff_entries(&self) -> &[(u32, u32, PairCoeff)] {
+        &self.pair_coeff_entries
+    }
+
+    /// The file's `steps` key, unvalidated (see [`Scene::run_spec`]).
+    pub fn steps(&self) -> Option<i64> {
+        self.steps
+    }
+
+    /// The file's `dt` key, unvalidated (see [`Scene::run_spec`]).
+    pub fn dt(&self) -> Option<f64> {
+        self.dt
     }
 
     /// The run settings, required by `run`, `record` and `bench`.

@@ -5,12 +5,13 @@ body-steps per second of each and their ratio.
     python3 tools/bench_vs_lammps.py SCENE.json [--steps S] [--bin target/release/rapier-dem]
                                      [--engine kernel|rapier] [--threads N] [--keep DIR]
 
-LAMMPS side: the scene exported as a data file + input (`export_lammps`, also usable on its
-own to run a scene on a cluster with MPI LAMMPS), `fix nve/body` + `fix enforce2d`, one MPI
-rank, `neighbor SKIN bin` with SKIN = max(rr_i + rr_j) + cutoff + 0.1 (LAMMPS's neighbour
-cutoff leaves out the rounded radii and the cutoff, so a smaller skin silently drops pairs),
-`boundary f f p`. The time is LAMMPS's own "Loop time". rapier-dem side:
-`rapier-dem bench SCENE --engine E --steps S [--threads N]`, which prints body-steps/s.
+LAMMPS side: the scene exported as a data file + input by `BIN export-lammps` (through
+`export_lammps`; the verb also serves on its own to run a scene on a cluster with MPI LAMMPS),
+`fix nve/body` + `fix enforce2d`, one MPI rank, `neighbor SKIN bin` with
+SKIN = max(rr_i + rr_j) + cutoff + 0.1 (LAMMPS's neighbour cutoff leaves out the rounded radii
+and the cutoff, so a smaller skin silently drops pairs), `boundary f f p`. The time is
+LAMMPS's own "Loop time". rapier-dem side: `rapier-dem bench SCENE --engine E --steps S
+[--threads N]`, which prints body-steps/s.
 """
 
 import argparse
@@ -27,37 +28,34 @@ sys.path.insert(0, HERE)
 import lammps_oracle as lo  # noqa: E402
 
 
-def export_lammps(scene, out_dir, steps):
-    """Writes data.scene and in.scene (run `steps` steps) into out_dir; returns the input path."""
-    scene = dict(scene)
-    scene["steps"] = steps
-    scene.setdefault("dt", 0.001)
-    scene.setdefault("snapshot_every", steps)
-    bodies = scene["bodies"]
-    max_rr = max(float(b["rounded_radius"]) for b in bodies)
-    skin = 2.0 * max_rr + float(scene["params"]["cutoff"]) + 0.1
-    case = lo._build_case(scene, "run", skin=skin, box_pad=5.0 + 0.5 * steps * float(scene["dt"]))
-    os.makedirs(out_dir, exist_ok=True)
-    data = os.path.join(out_dir, "data.scene")
-    with open(data, "w") as f:
-        f.write(case["data"])
-    cmds = []
-    for c in case["cmds"]:
-        if c.startswith("read_data"):
-            c = "read_data " + data
-        elif c.startswith("neighbor"):
-            c = "neighbor %r bin" % skin
-        elif c.startswith("atom_modify"):
-            c = "atom_modify map array"
-        elif c.startswith("compute q") or c.startswith("thermo"):
-            continue
-        cmds.append(c)
-    cmds += ["thermo_style custom step ke pe", "thermo_modify norm no", "thermo %d" % steps,
-             "run %d" % steps]
-    path = os.path.join(out_dir, "in.scene")
-    with open(path, "w") as f:
-        f.write("\n".join(cmds) + "\n")
-    return path
+DEFAULT_BIN = os.path.join(os.path.dirname(HERE), "target", "release", "rapier-dem")
+
+
+def export_lammps(scene, out_dir, steps, binary=None):
+    """Writes data.scene and in.scene (run `steps` steps) into out_dir; returns the input path.
+
+    `scene` is a scene file path or a scene dict; the files are written by
+    `BINARY export-lammps SCENE out_dir --steps steps` (default binary: DEFAULT_BIN).
+    """
+    binary = binary or DEFAULT_BIN
+    tmp = None
+    if isinstance(scene, dict):
+        fd, tmp = tempfile.mkstemp(prefix="bench-scene-", suffix=".json")
+        with os.fdopen(fd, "w") as f:
+            json.dump(scene, f)
+        path = tmp
+    else:
+        path = scene
+    try:
+        r = subprocess.run([binary, "export-lammps", path, out_dir, "--steps", str(steps)],
+                           capture_output=True, text=True)
+    finally:
+        if tmp:
+            os.remove(tmp)
+    if r.returncode != 0:
+        raise RuntimeError("%s export-lammps failed (exit %d): %s"
+                           % (binary, r.returncode, r.stderr.strip()))
+    return os.path.join(out_dir, "in.scene")
 
 
 def run_lammps(inp):
@@ -86,14 +84,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("scene")
     ap.add_argument("--steps", type=int, default=1000)
-    ap.add_argument("--bin", default=os.path.join(os.path.dirname(HERE), "target", "release", "rapier-dem"))
+    ap.add_argument("--bin", default=DEFAULT_BIN)
     ap.add_argument("--engine", default="kernel")
     ap.add_argument("--threads", type=int, default=0)
     ap.add_argument("--keep", help="directory to keep the LAMMPS data file and input in")
     a = ap.parse_args()
     scene = json.load(open(a.scene))
     d = a.keep or tempfile.mkdtemp(prefix="bench-lammps-")
-    inp = export_lammps(scene, d, a.steps)
+    inp = export_lammps(a.scene, d, a.steps, binary=a.bin)
     lammps_rate, lt = run_lammps(inp)
     ours_rate, _ = run_ours(a.bin, a.scene, a.engine, a.steps, a.threads)
     n = len(scene["bodies"])

@@ -53,7 +53,7 @@ impl PairBody<'_> {
     #[inline]
     pub fn separated_from(&self, other: &PairBody, r: f64, clearance: f64) -> bool {
         let n = other.center - self.center;
-        if !(r > 0.0) {
+        if r.is_nan() || r <= 0.0 {
             return false;
         }
         let mut max_self = f64::NEG_INFINITY;

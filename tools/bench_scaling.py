@@ -1,0 +1,124 @@
+#!/usr/bin/env python3
+"""The benchmark table and scaling data of BENCHMARKS.md: every bench scene with LAMMPS and
+rapier-dem in the same run (kernel on 1 and 2 threads, the Rapier engine on 1 thread).
+
+    python3 tools/bench_scaling.py [--bin target/release/rapier-dem] [--out docs/bench/results.json]
+                                   [--scale 1.0] [--only NAME ...] [--no-lammps]
+
+Needs the bench scenes (`python3 tools/gen_bench_scenes.py --big`) and the LAMMPS venv
+(`.venv-lammps`, see tools/README.md). Steps per scene are chosen so that each run lasts
+about a second (`--scale` multiplies them). Each measurement is the best of `--repeat` runs
+(default 2), LAMMPS and rapier-dem interleaved, because this machine's speed drifts.
+Writes the JSON results and prints a Markdown table; `tools/plot_scaling.py` draws the plot.
+"""
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+REPO = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+import bench_vs_lammps as bvl  # noqa: E402
+
+# (scene, family, bodies label, steps at scale 1, rapier engine too)
+SCENES = [
+    ("squares_32", "squares", 32, 4000, False),
+    ("squares_512", "squares", 512, 2000, False),
+    ("squares_8192", "squares", 8192, 200, False),
+    ("pile_1000", "pile", 1000, 1000, True),
+    ("pile_10000", "pile", 10000, 100, True),
+    ("pile_100000", "pile", 100000, 20, False),
+    ("lattice_1024", "lattice", 1024, 400, True),
+    ("lattice_10000", "lattice", 10000, 40, True),
+    ("lattice_100000", "lattice", 100000, 10, False),
+    ("hopper_2000", "hopper", 2000, 500, True),
+    ("hopper_20000", "hopper", 20000, 50, True),
+]
+
+
+def ours(binary, path, engine, steps, threads):
+    out = subprocess.run([binary, "bench", path, "--engine", engine, "--steps", str(steps),
+                          "--threads", str(threads)], capture_output=True, text=True, check=True).stdout
+    rate = float(re.search(r"body-steps/s: (\S+)", out).group(1))
+    mem = re.search(r"state memory: (\S+) MB \((\d+) bytes/body", out)
+    split = re.search(r"split: force stage (\S+) ms/step, Rapier step (\S+) ms/step, rotation update (\S+)", out)
+    r = {"rate": rate}
+    if mem:
+        r["state_mb"], r["bytes_per_body"] = float(mem.group(1)), int(mem.group(2))
+    if split:
+        r["split_ms"] = [float(split.group(k)) for k in (1, 2, 3)]
+    return r
+
+
+def best(runs):
+    return max(runs, key=lambda r: r["rate"])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--bin", default=os.path.join(REPO, "target", "release", "rapier-dem"))
+    ap.add_argument("--out", default=os.path.join(REPO, "docs", "bench", "results.json"))
+    ap.add_argument("--scale", type=float, default=1.0)
+    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--only", nargs="*")
+    ap.add_argument("--no-lammps", action="store_true")
+    a = ap.parse_args()
+    rows = []
+    for name, family, n, steps, rapier in SCENES:
+        if a.only and name not in a.only:
+            continue
+        path = os.path.join(REPO, "benches", "scenes", name + ".json")
+        if not os.path.exists(path):
+            print("skipping %s (run tools/gen_bench_scenes.py --big)" % name, file=sys.stderr)
+            continue
+        steps = max(1, int(steps * a.scale))
+        bodies = len(json.load(open(path))["bodies"])
+        runs = {"lammps": [], "k1": [], "k2": [], "rapier": []}
+        d = tempfile.mkdtemp(prefix="bench-scaling-")
+        inp = None if a.no_lammps else bvl.export_lammps(path, d, steps, binary=a.bin)
+        for _ in range(a.repeat):
+            if inp:
+                rate, _t = bvl.run_lammps(inp)
+                runs["lammps"].append({"rate": rate})
+            runs["k1"].append(ours(a.bin, path, "kernel", steps, 1))
+            runs["k2"].append(ours(a.bin, path, "kernel", steps, 2))
+            if rapier:
+                runs["rapier"].append(ours(a.bin, path, "rapier", steps, 1))
+        row = {"scene": name, "family": family, "bodies": bodies, "steps": steps}
+        for k, v in runs.items():
+            if v:
+                row[k] = best(v)
+        rows.append(row)
+        print(json.dumps(row), file=sys.stderr)
+    os.makedirs(os.path.dirname(a.out), exist_ok=True)
+    meta = {"machine": machine(), "binary": a.bin, "repeat": a.repeat}
+    with open(a.out, "w") as f:
+        json.dump({"meta": meta, "rows": rows}, f, indent=1)
+    print("| scene | bodies | steps | LAMMPS | kernel 1 thread | ratio | kernel 2 threads | 2/1 | rapier engine | ratio | bytes/body |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        lam = r.get("lammps", {}).get("rate")
+        k1, k2 = r["k1"]["rate"], r["k2"]["rate"]
+        rap = r.get("rapier", {}).get("rate")
+        f = lambda x: "%.2e" % x if x else "–"  # noqa: E731
+        ratio = lambda x: "%.2f" % (x / lam) if (x and lam) else "–"  # noqa: E731
+        print("| `%s` | %d | %d | %s | %s | %s | %s | %.2f | %s | %s | %s |" % (
+            r["scene"], r["bodies"], r["steps"], f(lam), f(k1), ratio(k1), f(k2), k2 / k1,
+            f(rap), ratio(rap), r["k1"].get("bytes_per_body", "–")))
+
+
+def machine():
+    try:
+        model = [line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")]
+        return "%d x %s" % (len(model), model[0])
+    except OSError:
+        return "unknown"
+
+
+if __name__ == "__main__":
+    main()
