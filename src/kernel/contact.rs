@@ -89,12 +89,12 @@ pub enum EdgeFeature {
     End,
 }
 
-/// An edge's vector, length and direction, computed once per force evaluation
-/// (w = P2 − P1, |w| = √(w·w), ŵ = w/|w|, in the operation order of the 2025 binary).
+/// An edge's length and direction, computed once per force evaluation (|w| = √(w·w),
+/// ŵ = w/|w| with w = P2 − P1, in the operation order of the 2025 binary). The vector w itself
+/// is recomputed from the end points where needed (the same subtraction, so the same bits):
+/// 24 bytes per edge instead of 40 in the hot arrays.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct EdgeGeom {
-    /// w = P2 − P1.
-    pub w: Vector2<f64>,
     /// |w|.
     pub len: f64,
     /// ŵ = w / |w| (zero for a zero-length edge).
@@ -108,7 +108,7 @@ impl EdgeGeom {
         let w = p2 - p1;
         let len = w.norm();
         let dir = if len > 0.0 { w / len } else { Vector2::zeros() };
-        Self { w, len, dir }
+        Self { len, dir }
     }
 }
 
@@ -149,13 +149,13 @@ pub fn vertex_edge(
     if line > reach + 1e-9 * (u.x.abs() + u.y.abs() + reach) {
         return EdgeFeature::None;
     }
-    let m = u.dot(&edge.w) / edge.len;
+    let w = p2 - p1;
+    let m = u.dot(&w) / edge.len;
     let foot = p1 + edge.dir * m;
     let dist = (foot - p).norm();
     if dist > reach {
         return EdgeFeature::None;
     }
-    let w = edge.w;
     let t = if w.x.abs() > eps_rmin {
         (foot.x - p1.x) / w.x
     } else if w.y.abs() > eps_rmin {

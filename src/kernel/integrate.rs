@@ -21,8 +21,11 @@ pub enum RotationRule {
 /// half-step velocities in the damping, exactly as LAMMPS `fix nve/body`.
 #[derive(Debug, Clone)]
 pub struct Simulation {
-    /// Static bodies.
+    /// Static bodies (as given; the integrator and the force field keep their own copies of
+    /// what they need, so changing these after construction has no effect on the run).
     pub bodies: Vec<Body>,
+    /// Mass, inertia and fixed flag per body: the integrator's compact copy.
+    inertia: Vec<Inertia>,
     /// The force stage.
     pub field: ForceField,
     /// Time step.
@@ -95,6 +98,14 @@ impl Simulation {
             torque: vec![0.0; n],
             energy: 0.0,
             work: WorkTally::default(),
+            inertia: bodies
+                .iter()
+                .map(|b| Inertia {
+                    mass: b.mass,
+                    izz: b.izz,
+                    fixed: b.fixed,
+                })
+                .collect(),
             bodies,
         };
         // LAMMPS stores L and derives ω = L/I, also for the first force evaluation.
@@ -142,6 +153,7 @@ impl Simulation {
         let shapes: usize = self.bodies.iter().map(|b| h(&b.shape.vertices)).sum();
         h(&self.bodies)
             + shapes
+            + h(&self.inertia)
             + h(&self.poses)
             + h(&self.twists)
             + h(&self.rotor)
@@ -233,13 +245,15 @@ impl Simulation {
         self.energy = f.energy;
         let g = self.gravity;
         let block = Loads {
-            bodies: &self.bodies,
+            inertia: &self.inertia,
             pair_force: &f.force,
             pair_torque: &f.torque,
             force: &mut self.force,
             torque: &mut self.torque,
+            twists: &mut [],
+            angmom: &mut [],
         };
-        super::par::for_blocks(pool, block, &|_, b| b.run(g));
+        super::par::for_blocks(pool, block, &|_, b| b.run(g, None));
     }
 
     /// One velocity-Verlet step: half kick, drift, rotate, forces at (x(n+1), v(n+½)), half kick.
@@ -252,7 +266,7 @@ impl Simulation {
         let dt = self.dt;
         let rotation = self.rotation;
         let block = Motion {
-            bodies: &self.bodies,
+            inertia: &self.inertia,
             poses: &mut self.poses,
             twists: &mut self.twists,
             rotor: &mut self.rotor,
@@ -266,73 +280,101 @@ impl Simulation {
             b.kick_drift_rotate(dt, rotation)
         });
         self.field.history_dt = dt;
-        self.compute_forces();
+        let f = self.field.compute(&self.poses, &self.twists);
+        self.energy = f.energy;
         // Work tallies with the half-step velocities, as LAMMPS's fix does.
-        let bodies = &self.bodies;
+        let inertia = &self.inertia;
         self.work
-            .advance(self.field.forces(), &self.twists, dt, |k| !bodies[k].fixed);
-        let block = Motion {
-            bodies: &self.bodies,
-            poses: &mut self.poses,
+            .advance(f, &self.twists, dt, |k| !inertia[k].fixed);
+        // Total loads and the closing half kick in one pass.
+        let g = self.gravity;
+        let block = Loads {
+            inertia: &self.inertia,
+            pair_force: &f.force,
+            pair_torque: &f.torque,
+            force: &mut self.force,
+            torque: &mut self.torque,
             twists: &mut self.twists,
-            rotor: &mut self.rotor,
-            turns: &mut self.turns,
             angmom: &mut self.angmom,
-            force: &self.force,
-            torque: &self.torque,
         };
-        super::par::for_blocks(pool.as_deref(), block, &|_, b| b.kick(dt));
+        super::par::for_blocks(pool.as_deref(), block, &|_, b| b.run(g, Some(dt)));
         self.step += 1;
     }
 }
 
-/// Total loads of a block of bodies: pair forces plus gravity, zero on fixed bodies.
+/// Mass, moment of inertia and fixed flag of a body (the integrator's compact copy).
+#[derive(Debug, Clone, Copy)]
+struct Inertia {
+    mass: f64,
+    izz: f64,
+    fixed: bool,
+}
+
+/// Total loads of a block of bodies (pair forces plus gravity, zero on fixed bodies), and
+/// optionally the half kick with them (`twists`, `angmom` empty otherwise).
 struct Loads<'a> {
-    bodies: &'a [Body],
+    inertia: &'a [Inertia],
     pair_force: &'a [Vector2<f64>],
     pair_torque: &'a [f64],
     force: &'a mut [Vector2<f64>],
     torque: &'a mut [f64],
+    twists: &'a mut [Twist],
+    angmom: &'a mut [f64],
 }
 
 impl super::par::Split for Loads<'_> {
     fn bodies(&self) -> usize {
-        self.bodies.len()
+        self.inertia.len()
     }
     fn split(self, mid: usize) -> (Self, Self) {
-        let (b0, b1) = self.bodies.split_at(mid);
+        use super::par::cut;
+        let (b0, b1) = self.inertia.split_at(mid);
         let (pf0, pf1) = self.pair_force.split_at(mid);
         let (pt0, pt1) = self.pair_torque.split_at(mid);
         let (f0, f1) = self.force.split_at_mut(mid);
         let (t0, t1) = self.torque.split_at_mut(mid);
+        let (w0, w1) = cut(self.twists, mid);
+        let (l0, l1) = cut(self.angmom, mid);
         (
             Self {
-                bodies: b0,
+                inertia: b0,
                 pair_force: pf0,
                 pair_torque: pt0,
                 force: f0,
                 torque: t0,
+                twists: w0,
+                angmom: l0,
             },
             Self {
-                bodies: b1,
+                inertia: b1,
                 pair_force: pf1,
                 pair_torque: pt1,
                 force: f1,
                 torque: t1,
+                twists: w1,
+                angmom: l1,
             },
         )
     }
 }
 
 impl Loads<'_> {
-    fn run(self, gravity: Vector2<f64>) {
-        for (k, b) in self.bodies.iter().enumerate() {
+    fn run(self, gravity: Vector2<f64>, kick_dt: Option<f64>) {
+        let dtf = kick_dt.map(|dt| 0.5 * dt);
+        for (k, b) in self.inertia.iter().enumerate() {
             if b.fixed {
                 self.force[k] = Vector2::zeros();
                 self.torque[k] = 0.0;
-            } else {
-                self.force[k] = self.pair_force[k] + gravity * b.mass;
-                self.torque[k] = self.pair_torque[k];
+                continue;
+            }
+            self.force[k] = self.pair_force[k] + gravity * b.mass;
+            self.torque[k] = self.pair_torque[k];
+            if let Some(dtf) = dtf {
+                // Second half kick of velocity Verlet; LAMMPS kicks L, ω = L/I.
+                let tw = &mut self.twists[k];
+                tw.velocity += self.force[k] * (dtf / b.mass);
+                self.angmom[k] += dtf * self.torque[k];
+                tw.omega = self.angmom[k] / b.izz;
             }
         }
     }
@@ -340,7 +382,7 @@ impl Loads<'_> {
 
 /// The motion state of a block of bodies, for the two halves of a step.
 struct Motion<'a> {
-    bodies: &'a [Body],
+    inertia: &'a [Inertia],
     poses: &'a mut [Pose],
     twists: &'a mut [Twist],
     rotor: &'a mut [Vector2<f64>],
@@ -352,10 +394,10 @@ struct Motion<'a> {
 
 impl super::par::Split for Motion<'_> {
     fn bodies(&self) -> usize {
-        self.bodies.len()
+        self.inertia.len()
     }
     fn split(self, mid: usize) -> (Self, Self) {
-        let (b0, b1) = self.bodies.split_at(mid);
+        let (b0, b1) = self.inertia.split_at(mid);
         let (p0, p1) = self.poses.split_at_mut(mid);
         let (w0, w1) = self.twists.split_at_mut(mid);
         let (r0, r1) = self.rotor.split_at_mut(mid);
@@ -365,7 +407,7 @@ impl super::par::Split for Motion<'_> {
         let (t0, t1) = self.torque.split_at(mid);
         (
             Self {
-                bodies: b0,
+                inertia: b0,
                 poses: p0,
                 twists: w0,
                 rotor: r0,
@@ -375,7 +417,7 @@ impl super::par::Split for Motion<'_> {
                 torque: t0,
             },
             Self {
-                bodies: b1,
+                inertia: b1,
                 poses: p1,
                 twists: w1,
                 rotor: r1,
@@ -392,7 +434,7 @@ impl Motion<'_> {
     /// First half of a step: half kick, drift, rotation.
     fn kick_drift_rotate(self, dt: f64, rotation: RotationRule) {
         let dtf = 0.5 * dt;
-        for (k, b) in self.bodies.iter().enumerate() {
+        for (k, b) in self.inertia.iter().enumerate() {
             if b.fixed {
                 continue;
             }
@@ -410,20 +452,6 @@ impl Motion<'_> {
             self.rotor[k] = u;
             self.poses[k].rot = rot_of_rotor(u);
             self.turns[k] += half_turn_crossing(u_old, u);
-        }
-    }
-
-    /// Second half of a step: half kick with the new loads.
-    fn kick(self, dt: f64) {
-        let dtf = 0.5 * dt;
-        for (k, b) in self.bodies.iter().enumerate() {
-            if b.fixed {
-                continue;
-            }
-            let tw = &mut self.twists[k];
-            tw.velocity += self.force[k] * (dtf / b.mass);
-            self.angmom[k] += dtf * self.torque[k];
-            tw.omega = self.angmom[k] / b.izz;
         }
     }
 }
