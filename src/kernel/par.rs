@@ -1,6 +1,8 @@
 //! Data-parallel loops over bodies: split a bundle of per-body slices into blocks and run
 //! them on the force field's thread pool. Each body's result depends on that body alone,
 //! so the outcome is the same for any thread count.
+// Without the `parallel` feature the splitting machinery is never exercised.
+#![cfg_attr(not(feature = "parallel"), allow(dead_code))]
 
 /// The thread pool of the force stage (rayon with the `parallel` feature).
 #[cfg(feature = "parallel")]
