@@ -21,6 +21,9 @@ pub(crate) fn heap_bytes<T>(v: &Vec<T>) -> usize {
 /// Bodies per block below which a loop is not split further.
 pub(crate) const BODY_BLOCK: usize = 1024;
 
+/// Bodies from which a force field uses its thread pool at all.
+pub(crate) const PARALLEL_MIN_BODIES: usize = 2 * BODY_BLOCK;
+
 /// A bundle of per-body slices that can be cut at a body index.
 pub(crate) trait Split: Sized + Send {
     /// Number of bodies in the bundle.
