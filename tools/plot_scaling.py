@@ -10,6 +10,7 @@ import json
 import os
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -34,18 +35,28 @@ def main():
     for ax, fam in zip(axes, families):
         rs = sorted((r for r in rows if r["family"] == fam), key=lambda r: r["bodies"])
         for key, label, color, marker in series:
-            pts = [(r["bodies"], 1e-6 * r[key]["rate"]) for r in rs if key in r]
+            # Under 2,048 bodies the force field never uses its pool: "2 threads" is one.
+            pts = [(r["bodies"], 1e-6 * r[key]["rate"]) for r in rs
+                   if key in r and not (key == "k2" and r["bodies"] < 2048)]
             if pts:
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=marker, color=color, label=label)
         ax.set_xscale("log")
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_ylim(bottom=0)
         ax.set_title(fam)
         ax.set_xlabel("bodies")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("M body-steps / s")
-    axes[0].legend(fontsize=7, loc="lower left")
-    fig.suptitle("rapier-dem vs LAMMPS (%s)" % data["meta"].get("machine", ""), fontsize=9)
-    fig.tight_layout()
+    handles, labels = [], []
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    fig.legend(handles, labels, loc="lower center", ncol=4, fontsize=8)
+    fig.suptitle("rapier-dem vs LAMMPS 22 Jul 2025, same machine, same run (%s)"
+                 % data["meta"].get("machine", ""), fontsize=9)
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
     fig.savefig(a.out, dpi=90)
     print("wrote", a.out)
 
