@@ -83,10 +83,10 @@ pub enum EdgeFeature {
         /// Distance |p − h| to the edge's infinite line.
         dist: f64,
     },
-    /// The first end vertex P1, within reach.
-    Start,
-    /// The second end vertex P2, within reach.
-    End,
+    /// The first end vertex P1, within reach: the vertex–vertex measurement p − P1.
+    Start(Gap),
+    /// The second end vertex P2, within reach: the vertex–vertex measurement p − P2.
+    End(Gap),
 }
 
 /// An edge's length and direction, computed once per force evaluation (|w| = √(w·w),
@@ -166,14 +166,19 @@ pub fn vertex_edge(
     if (0.0..=1.0).contains(&t) {
         EdgeFeature::Interior { foot, dist }
     } else if t < 0.0 {
-        if u.norm() <= reach {
-            EdgeFeature::Start
+        // The end test measures the vertex–vertex gap; it is handed on, not measured twice.
+        let gap = vertex_vertex(p, p1, contact_dist);
+        if gap.dist <= reach {
+            EdgeFeature::Start(gap)
         } else {
             EdgeFeature::None
         }
-    } else if (p - p2).norm() <= reach {
-        EdgeFeature::End
     } else {
-        EdgeFeature::None
+        let gap = vertex_vertex(p, p2, contact_dist);
+        if gap.dist <= reach {
+            EdgeFeature::End(gap)
+        } else {
+            EdgeFeature::None
+        }
     }
 }

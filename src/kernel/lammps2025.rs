@@ -168,11 +168,11 @@ fn vertices_against_edges(
             let (p1, p2) = b.edge(e);
             match contact::vertex_edge(p_a, p1, p2, &b.edges[e], cd, style.cutoff, eps_rmin) {
                 EdgeFeature::None => {}
-                EdgeFeature::Start => vertex_vertex(
-                    a, b, a_is_i, p_a, p1, cd, vv_applies, style, coeff, out, records,
+                EdgeFeature::Start(gap) => vertex_vertex(
+                    a, b, a_is_i, p_a, p1, gap, vv_applies, style, coeff, out, records,
                 ),
-                EdgeFeature::End => vertex_vertex(
-                    a, b, a_is_i, p_a, p2, cd, vv_applies, style, coeff, out, records,
+                EdgeFeature::End(gap) => vertex_vertex(
+                    a, b, a_is_i, p_a, p2, gap, vv_applies, style, coeff, out, records,
                 ),
                 EdgeFeature::Interior { foot, dist } => {
                     let sep = dist - cd;
@@ -223,14 +223,14 @@ fn vertex_vertex(
     a_is_i: bool,
     p_a: Vector2<f64>,
     p_b: Vector2<f64>,
-    cd: f64,
+    gap: contact::Gap,
     applies: bool,
     style: &PairStyle,
     coeff: &PairCoeff,
     out: &mut PairResult,
     records: &mut Option<&mut Vec<ContactRecord>>,
 ) {
-    let gap = contact::vertex_vertex(p_a, p_b, cd);
+    // `gap` = contact::vertex_vertex(p_a, p_b, rr_a + rr_b), measured by the end test.
     let (f, e) = law::shift_normal_law(gap.separation, coeff.k_n, coeff.k_na, style.cutoff);
     out.energy += e;
     let force = law::along(gap.delta, gap.dist, f);
