@@ -97,6 +97,23 @@ fn nc_loads(f: &Forces, k: usize) -> [f64; 6] {
     }
 }
 
+/// When a force field lays its per-body data out in a spatial memory order. Pair roles, the
+/// per-body sums and every output stay by body index; only the memory order and the order in
+/// which pairs are visited change (results then differ from the input order's in the last
+/// bits of the sums, and are bitwise the same for any thread count).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Reorder {
+    /// Keep the input order.
+    Never,
+    /// At a Verlet rebuild, sort by grid cell when interacting bodies lie far apart in
+    /// memory: from 1,024 bodies, when the mean index gap of the pairs exceeds 8·√n + 64
+    /// (a row-major grid has about √n; a shuffled one n/3).
+    #[default]
+    Auto,
+    /// Sort by grid cell at every Verlet rebuild.
+    Always,
+}
+
 /// The force stage of the kernel: static body data in flat arrays, a Verlet list and the
 /// scratch of the pair loop, all reused from one evaluation to the next.
 ///
@@ -116,6 +133,15 @@ pub struct ForceField {
     /// Time step by which history springs advance per evaluation (set by the integrator;
     /// 0 means springs do not stretch, e.g. a one-off evaluation).
     pub history_dt: f64,
+    /// Spatial reordering of the per-body data.
+    pub reorder: Reorder,
+    /// Body of each memory slot (empty: slot = body index).
+    body_of: Vec<u32>,
+    /// Memory slot of each body (empty: slot = body index).
+    slot_of: Vec<u32>,
+    slot_twists: Vec<Twist>,
+    /// Per-slot sums, scattered into `forces` by body index when reordered.
+    sums: Forces,
     rounded: Vec<f64>,
     enclosing: Vec<f64>,
     /// The laws' centre-based reach (`PairBody::bounding`), for the skip rule.
@@ -180,16 +206,23 @@ impl Incidence {
     }
 }
 
-/// Space-frame vertices and edges of a block of bodies.
+/// Space-frame vertices and edges of a block of memory slots.
 struct TransformBlock<'a> {
-    /// Vertex offsets of the block's bodies and the end (global offsets).
+    /// Vertex offsets of the block's slots and the end (global offsets).
     vertex_start: &'a [u32],
     reference: &'a [Vector2<f64>],
     world: &'a mut [Vector2<f64>],
     edges: &'a mut [EdgeGeom],
+    /// Poses of all bodies, by body index.
     poses: &'a [Pose],
+    /// Velocities of all bodies, by body index.
+    twists: &'a [Twist],
+    /// Body of each slot of the block (empty: slot = body index).
+    body_of: &'a [u32],
+    /// Velocities copied into slot order (empty when slot = body index).
+    slot_twists: &'a mut [Twist],
     centers: &'a mut [Vector2<f64>],
-    /// Verlet anchors of the block's bodies (empty when a rebuild is due anyway).
+    /// Verlet anchors of the block's slots (empty when a rebuild is due anyway).
     anchors: &'a [Vector2<f64>],
     /// Squared displacement from the anchor beyond which the list is rebuilt.
     limit2: f64,
@@ -199,23 +232,28 @@ struct TransformBlock<'a> {
 
 impl super::par::Split for TransformBlock<'_> {
     fn bodies(&self) -> usize {
-        self.poses.len()
+        self.centers.len()
     }
     fn split(self, mid: usize) -> (Self, Self) {
+        use super::par::{cut, cut_ref};
         let v = (self.vertex_start[mid] - self.vertex_start[0]) as usize;
         let (r0, r1) = self.reference.split_at(v);
         let (w0, w1) = self.world.split_at_mut(v);
         let (e0, e1) = self.edges.split_at_mut(v);
-        let (p0, p1) = self.poses.split_at(mid);
+        let (b0, b1) = cut_ref(self.body_of, mid);
+        let (t0, t1) = cut(self.slot_twists, mid);
         let (c0, c1) = self.centers.split_at_mut(mid);
-        let (a0, a1) = super::par::cut_ref(self.anchors, mid);
+        let (a0, a1) = cut_ref(self.anchors, mid);
         (
             Self {
                 vertex_start: &self.vertex_start[..=mid],
                 reference: r0,
                 world: w0,
                 edges: e0,
-                poses: p0,
+                poses: self.poses,
+                twists: self.twists,
+                body_of: b0,
+                slot_twists: t0,
                 centers: c0,
                 anchors: a0,
                 limit2: self.limit2,
@@ -226,7 +264,10 @@ impl super::par::Split for TransformBlock<'_> {
                 reference: r1,
                 world: w1,
                 edges: e1,
-                poses: p1,
+                poses: self.poses,
+                twists: self.twists,
+                body_of: b1,
+                slot_twists: t1,
                 centers: c1,
                 anchors: a1,
                 limit2: self.limit2,
@@ -237,17 +278,19 @@ impl super::par::Split for TransformBlock<'_> {
 }
 
 impl TransformBlock<'_> {
-    fn run(self) {
+    /// `first`: the block's first slot.
+    fn run(self, first: usize) {
         let base = self.vertex_start[0] as usize;
-        // The Verlet displacement check rides along (each thread checks its own bodies).
-        let moved = self.anchors.iter().zip(self.poses).any(|(a, p)| {
-            let d2 = (p.center - a).norm_squared();
-            d2.is_nan() || d2 > self.limit2
-        });
-        if moved {
-            self.moved.store(true, std::sync::atomic::Ordering::Relaxed);
-        }
-        for (k, pose) in self.poses.iter().enumerate() {
+        let body = |k: usize| match self.body_of.get(k) {
+            Some(&b) => b as usize,
+            None => first + k,
+        };
+        for k in 0..self.centers.len() {
+            let b = body(k);
+            let pose = &self.poses[b];
+            if let Some(t) = self.slot_twists.get_mut(k) {
+                *t = self.twists[b];
+            }
             self.centers[k] = pose.center;
             let (c, s) = (pose.rot.x, pose.rot.y);
             let range =
@@ -262,6 +305,14 @@ impl TransformBlock<'_> {
             for e in 0..super::shape::edge_count(nv) {
                 self.edges[range.start + e] = EdgeGeom::new(verts[e], verts[(e + 1) % nv]);
             }
+        }
+        // The Verlet displacement check rides along (each thread checks its own slots).
+        let moved = self.anchors.iter().zip(self.centers.iter()).any(|(a, c)| {
+            let d2 = (c - a).norm_squared();
+            d2.is_nan() || d2 > self.limit2
+        });
+        if moved {
+            self.moved.store(true, std::sync::atomic::Ordering::Relaxed);
         }
     }
 }
@@ -402,6 +453,8 @@ struct PairContext<'a> {
     enclosing: &'a [f64],
     bound: &'a [f64],
     body_type: &'a [u32],
+    /// Body of each slot (empty: slot = body index).
+    body_of: &'a [u32],
     twists: &'a [Twist],
 }
 
@@ -423,6 +476,11 @@ impl ForceField {
             record_contacts: false,
             history: None,
             history_dt: 0.0,
+            reorder: Reorder::default(),
+            body_of: Vec::new(),
+            slot_of: Vec::new(),
+            slot_twists: Vec::new(),
+            sums: Forces::default(),
             springs: HistoryStore::default(),
             rounded: Vec::with_capacity(bodies.len()),
             enclosing: Vec::with_capacity(bodies.len()),
@@ -535,6 +593,15 @@ impl ForceField {
             + h(&self.world)
             + h(&self.edges)
             + h(&self.centers)
+            + h(&self.body_of)
+            + h(&self.slot_of)
+            + h(&self.slot_twists)
+            + h(&self.sums.force)
+            + h(&self.sums.torque)
+            + h(&self.sums.ja_force)
+            + h(&self.sums.ja_torque)
+            + h(&self.sums.diss_force)
+            + h(&self.sums.diss_torque)
             + self.neighbors.memory_bytes()
             + self.springs.memory_bytes()
             + h(&self.incidence.start)
@@ -567,14 +634,26 @@ impl ForceField {
         self.rounded.is_empty()
     }
 
-    /// The Verlet list (for inspection: builds, pairs).
+    /// The Verlet list (for inspection: builds, pairs of memory slots, see
+    /// [`Self::body_of_slot`]).
     pub fn neighbors(&self) -> &VerletList {
         &self.neighbors
     }
 
     /// Space-frame vertex positions of body `k` from the last evaluation.
     pub fn world_vertices(&self, k: usize) -> &[Vector2<f64>] {
+        let k = self.slot_of.get(k).map_or(k, |&s| s as usize);
         &self.world[self.vertex_start[k] as usize..self.vertex_start[k + 1] as usize]
+    }
+
+    /// The body in memory slot `s` (the Verlet list's pairs are slots; see [`Reorder`]).
+    pub fn body_of_slot(&self, s: usize) -> usize {
+        self.body_of.get(s).map_or(s, |&b| b as usize)
+    }
+
+    /// True if the per-body data is currently in a spatial order other than the input's.
+    pub fn is_reordered(&self) -> bool {
+        !self.body_of.is_empty()
     }
 
     /// Friction-history springs alive after the last evaluation.
@@ -602,33 +681,31 @@ impl ForceField {
         let pool_handle = self.pool();
         let pool = pool_handle.as_deref();
         // §2.1: space-frame vertices once per evaluation, p = x + R·b.
-        self.centers.resize(n, Vector2::zeros());
-        let nv = self.vertex_start[n] as usize;
-        let moved = std::sync::atomic::AtomicBool::new(false);
-        let anchors = self.neighbors.anchors();
-        let block = TransformBlock {
-            vertex_start: &self.vertex_start[..=n],
-            reference: &self.reference[..nv],
-            world: &mut self.world[..nv],
-            edges: &mut self.edges[..nv],
-            poses: &poses[..n],
-            centers: &mut self.centers[..n],
-            anchors: if anchors.len() == n { anchors } else { &[] },
-            limit2: self.neighbors.rebuild_limit2(),
-            moved: &moved,
-        };
-        super::par::for_blocks(pool, block, &|_, b| b.run());
-        let rebuilt = self.neighbors.update_checked(
+        let moved = self.transform(pool, &poses[..n], &twists[..n]);
+        let mut rebuilt = self.neighbors.update_checked(
             &self.centers,
             &self.reach[..n],
             self.style.cutoff,
-            moved.into_inner(),
+            moved,
         );
+        if rebuilt && self.should_reorder() {
+            self.apply_reorder();
+            self.transform(pool, &poses[..n], &twists[..n]);
+            self.neighbors.invalidate();
+            rebuilt = self
+                .neighbors
+                .update(&self.centers, &self.reach[..n], self.style.cutoff);
+        }
+        let permuted = self.is_reordered();
         let fraige = self.model == Model::Fraige;
         let pairs = self.neighbors.pairs();
         let nchunks = pairs.len().div_ceil(CHUNK);
         let parallel = pool.is_some() && nchunks > 1;
-        let f = &mut self.forces;
+        let f = if permuted {
+            &mut self.sums
+        } else {
+            &mut self.forces
+        };
         // The parallel gather overwrites every sum; the sequential pass adds into zeros.
         for (v, used) in [
             (&mut f.force, true),
@@ -668,7 +745,12 @@ impl ForceField {
             enclosing: &self.enclosing,
             bound: &self.bound,
             body_type: &self.body_type,
-            twists,
+            body_of: &self.body_of,
+            twists: if permuted {
+                &self.slot_twists[..n]
+            } else {
+                twists
+            },
         };
         let used = if parallel { nchunks } else { 1 };
         if self.chunks.len() < used {
@@ -733,8 +815,128 @@ impl ForceField {
         }
         if self.history.is_some() {
             self.springs
-                .replace_from(used.iter().map(|c| &c.springs[..]));
+                .replace_from(used.iter().map(|c| &c.springs[..]), !permuted);
         }
+        if permuted {
+            self.scatter_sums();
+        }
+    }
+
+    /// Space-frame vertices, edges and centres of every slot (and the slot-order velocities
+    /// when reordered); returns whether some body moved beyond the Verlet limit.
+    fn transform(
+        &mut self,
+        pool: Option<&super::par::Pool>,
+        poses: &[Pose],
+        twists: &[Twist],
+    ) -> bool {
+        let n = poses.len();
+        self.centers.resize(n, Vector2::zeros());
+        let permuted = self.is_reordered();
+        if permuted {
+            self.slot_twists.resize(n, Twist::default());
+        }
+        let nv = self.vertex_start[n] as usize;
+        let moved = std::sync::atomic::AtomicBool::new(false);
+        let anchors = self.neighbors.anchors();
+        let block = TransformBlock {
+            vertex_start: &self.vertex_start[..=n],
+            reference: &self.reference[..nv],
+            world: &mut self.world[..nv],
+            edges: &mut self.edges[..nv],
+            poses,
+            twists,
+            body_of: &self.body_of,
+            slot_twists: if permuted {
+                &mut self.slot_twists[..n]
+            } else {
+                &mut []
+            },
+            centers: &mut self.centers[..n],
+            anchors: if anchors.len() == n { anchors } else { &[] },
+            limit2: self.neighbors.rebuild_limit2(),
+            moved: &moved,
+        };
+        super::par::for_blocks(pool, block, &|first, b| b.run(first));
+        moved.into_inner()
+    }
+
+    /// Whether to sort the slots by grid cell now (right after a Verlet build).
+    fn should_reorder(&self) -> bool {
+        let n = self.len();
+        match self.reorder {
+            Reorder::Never => false,
+            Reorder::Always => n > 1,
+            Reorder::Auto => {
+                n >= 1024 && self.neighbors.mean_index_gap() > 8.0 * (n as f64).sqrt() + 64.0
+            }
+        }
+    }
+
+    /// Lays the per-slot data out in the Verlet list's cell order.
+    fn apply_reorder(&mut self) {
+        let order = self.neighbors.cell_order().to_vec();
+        let n = self.len();
+        if order.len() != n {
+            return;
+        }
+        let body_of: Vec<u32> = order
+            .iter()
+            .map(|&s| self.body_of_slot(s as usize) as u32)
+            .collect();
+        fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            let new: Vec<T> = order.iter().map(|&s| v[s as usize]).collect();
+            *v = new;
+        }
+        permute(&mut self.rounded, &order);
+        permute(&mut self.enclosing, &order);
+        permute(&mut self.bound, &order);
+        permute(&mut self.reach, &order);
+        permute(&mut self.body_type, &order);
+        let mut reference = Vec::with_capacity(self.reference.len());
+        let mut vertex_start = Vec::with_capacity(n + 1);
+        vertex_start.push(0u32);
+        for &s in &order {
+            let s = s as usize;
+            let range = self.vertex_start[s] as usize..self.vertex_start[s + 1] as usize;
+            reference.extend_from_slice(&self.reference[range]);
+            vertex_start.push(reference.len() as u32);
+        }
+        self.reference = reference;
+        self.vertex_start = vertex_start;
+        if body_of.iter().enumerate().all(|(k, &b)| b as usize == k) {
+            self.body_of.clear();
+            self.slot_of.clear();
+        } else {
+            self.slot_of.clear();
+            self.slot_of.resize(n, 0);
+            for (s, &b) in body_of.iter().enumerate() {
+                self.slot_of[b as usize] = s as u32;
+            }
+            self.body_of = body_of;
+        }
+    }
+
+    /// Copies the per-slot sums into the outputs by body index.
+    fn scatter_sums(&mut self) {
+        let (s, f) = (&mut self.sums, &mut self.forces);
+        f.energy = s.energy;
+        std::mem::swap(&mut f.contacts, &mut s.contacts);
+        s.contacts.clear();
+        fn scatter<T: Copy + Default>(from: &[T], to: &mut Vec<T>, body_of: &[u32]) {
+            to.clear();
+            to.resize(from.len(), T::default());
+            for (v, &b) in from.iter().zip(body_of) {
+                to[b as usize] = *v;
+            }
+        }
+        let b = &self.body_of;
+        scatter(&s.force, &mut f.force, b);
+        scatter(&s.torque, &mut f.torque, b);
+        scatter(&s.ja_force, &mut f.ja_force, b);
+        scatter(&s.ja_torque, &mut f.ja_torque, b);
+        scatter(&s.diss_force, &mut f.diss_force, b);
+        scatter(&s.diss_torque, &mut f.diss_torque, b);
     }
 }
 
@@ -820,10 +1022,16 @@ fn evaluate_parallel(
     }
 }
 
-/// Evaluates pair (i, j) into `o` and the chunk's lists; false (and `o` untouched) when the
-/// centres are beyond the geometric skip rule of both laws (§1.3), where every output is zero.
+/// Evaluates the pair of slots (a, b) into `o` (side i = slot a) and the chunk's lists;
+/// false (and `o` untouched) when the centres are beyond the geometric skip rule of both laws
+/// (§1.3), where every output is zero. Roles follow the body index: the law sees the body of
+/// lower index as i whatever the memory order.
 #[inline]
-fn evaluate_one(ctx: &PairContext, i: usize, j: usize, chunk: &mut Chunk, o: &mut PairOut) -> bool {
+fn evaluate_one(ctx: &PairContext, a: usize, b: usize, chunk: &mut Chunk, o: &mut PairOut) -> bool {
+    let body = |s: usize| ctx.body_of.get(s).map_or(s, |&k| k as usize);
+    let swapped = body(a) > body(b);
+    let (i, j) = if swapped { (b, a) } else { (a, b) };
+    let (tag_i, tag_j) = (body(i), body(j));
     {
         // The laws' own test, r > bound_i + bound_j + cutoff, preceded by a squared one with
         // a slack far above rounding, so that far pairs cost no square root.
@@ -834,6 +1042,7 @@ fn evaluate_one(ctx: &PairContext, i: usize, j: usize, chunk: &mut Chunk, o: &mu
         }
         let bi = pair_body(
             i,
+            tag_i,
             ctx.centers,
             ctx.world,
             ctx.edges,
@@ -844,6 +1053,7 @@ fn evaluate_one(ctx: &PairContext, i: usize, j: usize, chunk: &mut Chunk, o: &mu
         );
         let bj = pair_body(
             j,
+            tag_j,
             ctx.centers,
             ctx.world,
             ctx.edges,
@@ -897,7 +1107,11 @@ fn evaluate_one(ctx: &PairContext, i: usize, j: usize, chunk: &mut Chunk, o: &mu
                 let both_disks = bi.is_disk() && bj.is_disk();
                 for a in &chunk.applied {
                     let c = &a.candidate;
-                    let (owner, other) = if c.vertex_on_i { (i, j) } else { (j, i) };
+                    let (owner, other) = if c.vertex_on_i {
+                        (tag_i, tag_j)
+                    } else {
+                        (tag_j, tag_i)
+                    };
                     chunk.contacts.push(ContactRecord {
                         kind: if both_disks {
                             ContactKind::DiskDisk
@@ -920,12 +1134,17 @@ fn evaluate_one(ctx: &PairContext, i: usize, j: usize, chunk: &mut Chunk, o: &mu
             }
         }
     }
+    if swapped {
+        o.r = o.r.swapped();
+        o.work = o.work.swapped();
+    }
     true
 }
 
 #[allow(clippy::too_many_arguments)]
 fn pair_body<'a>(
     k: usize,
+    index: usize,
     centers: &[Vector2<f64>],
     world: &'a [Vector2<f64>],
     edges: &'a [EdgeGeom],
@@ -935,7 +1154,7 @@ fn pair_body<'a>(
     twists: &[Twist],
 ) -> PairBody<'a> {
     PairBody {
-        index: k,
+        index,
         center: centers[k],
         verts: &world[vertex_start[k] as usize..vertex_start[k + 1] as usize],
         edges: &edges[vertex_start[k] as usize

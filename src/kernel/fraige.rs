@@ -256,11 +256,19 @@ impl HistoryStore {
             .map(|k| self.springs[k].xi)
     }
 
-    /// Replaces the store by springs written in pair order (already sorted).
-    pub(crate) fn replace_from<'a>(&mut self, parts: impl Iterator<Item = &'a [Spring]>) {
+    /// Replaces the store by springs written in pair order; `sorted` says whether that order
+    /// is already the id order (pairs by body index), else they are sorted here.
+    pub(crate) fn replace_from<'a>(
+        &mut self,
+        parts: impl Iterator<Item = &'a [Spring]>,
+        sorted: bool,
+    ) {
         self.springs.clear();
         for p in parts {
             self.springs.extend_from_slice(p);
+        }
+        if !sorted {
+            self.springs.sort_unstable_by_key(|s| s.id);
         }
         debug_assert!(self.springs.windows(2).all(|w| w[0].id < w[1].id));
     }
@@ -303,6 +311,20 @@ pub struct PairWork {
     pub diss_torque_i: f64,
     /// Damping + friction torque on j.
     pub diss_torque_j: f64,
+}
+
+impl PairWork {
+    /// The same tallies seen from the other side (body i and body j exchanged).
+    pub fn swapped(self) -> Self {
+        Self {
+            ja_force_i: -self.ja_force_i,
+            ja_torque_i: self.ja_torque_j,
+            ja_torque_j: self.ja_torque_i,
+            diss_force_i: -self.diss_force_i,
+            diss_torque_i: self.diss_torque_j,
+            diss_torque_j: self.diss_torque_i,
+        }
+    }
 }
 
 /// An applied contact, as reported to the caller.

@@ -16,7 +16,7 @@ pub mod shape;
 
 pub use body::{Body, BodyError, BodyState, Pose, Twist};
 pub use contact::{ContactKind, ContactRecord};
-pub use forces::{ForceField, Forces, WorkTally};
+pub use forces::{ForceField, Forces, Reorder, WorkTally};
 pub use integrate::{RotationRule, Simulation};
 pub use neighbor::VerletList;
 pub use params::{CoeffTable, FrictionHistory, Model, PairCoeff, PairStyle, ParamError};

@@ -45,6 +45,20 @@ impl VerletList {
             + heap_bytes(&self.order)
     }
 
+    /// The bodies of the last build sorted by grid cell (row-major cells): a spatial order.
+    pub fn cell_order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// Mean |i − j| over the pairs: how far apart in memory interacting bodies are.
+    pub fn mean_index_gap(&self) -> f64 {
+        if self.pairs.is_empty() {
+            return 0.0;
+        }
+        let sum: u64 = self.pairs.iter().map(|&(i, j)| u64::from(j - i)).sum();
+        sum as f64 / self.pairs.len() as f64
+    }
+
     /// How many times the list has been built.
     pub fn builds(&self) -> u64 {
         self.builds

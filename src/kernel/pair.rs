@@ -90,6 +90,17 @@ pub struct PairResult {
 }
 
 impl PairResult {
+    /// The same result seen from the other side (body i and body j exchanged).
+    pub fn swapped(self) -> Self {
+        Self {
+            force_i: self.force_j,
+            torque_i: self.torque_j,
+            force_j: self.force_i,
+            torque_j: self.torque_i,
+            energy: self.energy,
+        }
+    }
+
     /// Adds force `f` at lever `lever` to body i (`on_i`) or j.
     pub fn add(&mut self, on_i: bool, f: Vector2<f64>, lever: Vector2<f64>) {
         if on_i {

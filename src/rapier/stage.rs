@@ -697,6 +697,8 @@ impl DemStage {
             skin,
         );
         field.record_contacts = self.settings.record_contacts;
+        // The stage reports candidate pairs by grain index: keep the memory order.
+        field.reorder = crate::kernel::forces::Reorder::Never;
         field.history = self.history.clone();
         field.set_threads(self.settings.threads);
         self.field = Some(field);
