@@ -118,6 +118,13 @@ pub enum Reorder {
 /// scratch of the pair loop, all reused from one evaluation to the next.
 ///
 /// Bodies are given once with their *reference* angles; poses then rotate that layout.
+/// Internally the per-body data sits in memory slots (the input order, or a spatial order,
+/// see [`Reorder`]); every input and output is by body index.
+///
+/// On one thread each pair is added into the per-body sums as it is evaluated. On a pool
+/// (see [`Self::set_threads`]) pairs are evaluated in chunks into per-pair results, and each
+/// body then sums its pairs in the same pair order (a gather through an incidence list), so
+/// the sums are bitwise those of one thread.
 #[derive(Debug, Clone)]
 pub struct ForceField {
     /// Force law.
@@ -414,8 +421,7 @@ impl GatherBlock<'_> {
 /// to balance two threads on a few thousand bodies.
 const CHUNK: usize = 512;
 
-/// What one pair evaluation contributes, kept per pair so that the reduction into bodies
-/// runs in pair order whatever the thread count (bitwise-identical results).
+/// What one pair evaluation contributes (the work tallies only for the corrected law).
 #[derive(Debug, Clone, Copy, Default)]
 struct PairOut {
     r: PairResult,

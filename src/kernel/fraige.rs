@@ -6,8 +6,8 @@
 //!    core polygon, with outward normals (a vertex inside the core gets a negative distance,
 //!    so any overlap gives a finite force along a well-defined normal). A vertex–vertex
 //!    pair counts once, and only if each vertex is the other's nearest feature.
-//! 2. **Normal law** (one place: [`normal_law`]): f = −k_n·R·[R<0] − j_a·k_na·(r_c − R) for
-//!    R ≤ r_c, energy ½k_n·R²·[R<0] − ½k_na·(r_c − R)², continuous and zero at r_c. j_a scales
+//! 2. **Normal law** (one place: [`normal_law`]): f = −k_n·R·\[R<0\] − j_a·k_na·(r_c − R) for
+//!    R ≤ r_c, energy ½k_n·R²·\[R<0\] − ½k_na·(r_c − R)², continuous and zero at r_c. j_a scales
 //!    the cohesive part only; its extra work is tallied in `w_ja`.
 //! 3. **Contact choice.** Of all interactions in range, the two farthest apart get force
 //!    (they span the contact face; j_a = max(δ_a/(2·delta_ua), 1) with δ_a their distance

@@ -1,7 +1,7 @@
 //! The Rapier 0.36 plugin: DEM rounded polygons inside an ordinary Rapier 2D world.
 //!
 //! One source (`stage.rs`) is compiled once per precision, as Rapier builds `rapier2d` and
-//! `rapier2d-f64` from one tree: [`f64`] (feature `f64`, `rapier2d-f64`) and [`f32`] (feature
+//! `rapier2d-f64` from one tree: [`f64`](mod@f64) (feature `f64`, `rapier2d-f64`) and [`f32`](mod@f32) (feature
 //! `f32`, `rapier2d`). The features are additive; the kernel stays f64 in both.
 //!
 //! # How it works
@@ -41,7 +41,7 @@
 //!
 //! # Drop into a Rapier project
 //! The user's loop changes by one call: `dem.step(...)` replaces `pipeline.step(...)`, with the
-//! user's hooks as an argument (chained after the DEM hooks). See the example on [`f64`] (a doc
+//! user's hooks as an argument (chained after the DEM hooks). See the example on [`f64`](mod@f64) (a doc
 //! test, compiled with the `f64` feature).
 //!
 //! # Settings and why

@@ -134,7 +134,7 @@ pub fn describe_scene(scene: &crate::scene::Scene, dt: f64, title: &str) -> Stri
     text
 }
 
-/// Owned, reusable storage for one [`Frame`]: fill it from a kernel [`Simulation`] (or any
+/// Owned, reusable storage for one [`Frame`]: fill it from a kernel [`Simulation`](crate::kernel::Simulation) (or any
 /// source of [`BodyState`]s) without allocating once its buffers have grown.
 #[derive(Debug, Clone, Default)]
 pub struct FrameBuffer {
