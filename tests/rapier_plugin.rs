@@ -489,6 +489,49 @@ fn dem_group_keeps_grain_pairs_out_of_rapier() {
 }
 
 #[test]
+fn grain_lookups_follow_registration_and_removal() {
+    let mut w = world::World::new(stage(), 1e-3, V::ZERO);
+    let sq = RoundedPolygon::rectangle(1.0, 1.0, 0.1).unwrap();
+    let handles: Vec<_> = (0..5)
+        .map(|k| {
+            w.dem
+                .insert_body(
+                    &mut w.bodies,
+                    &mut w.colliders,
+                    RigidBodyBuilder::dynamic().translation(V::new(3.0 * k as f64, 0.0)),
+                    DemCollider::new(sq.clone(), 1.0),
+                )
+                .unwrap()
+        })
+        .collect();
+    for (k, h) in handles.iter().enumerate() {
+        assert_eq!(w.dem.index_of_body(h.body), Some(k));
+        assert_eq!(w.dem.index_of_collider(h.collider), Some(k));
+    }
+    // Registering a body twice is refused.
+    let again = w.dem.attach(
+        &mut w.bodies,
+        &mut w.colliders,
+        handles[1].body,
+        DemCollider::new(sq.clone(), 1.0),
+    );
+    assert!(matches!(again, Err(DemError::AlreadyRegistered(_))));
+    assert!(w.dem.unregister(handles[1].body));
+    assert!(!w.dem.unregister(handles[1].body));
+    assert_eq!(w.dem.index_of_body(handles[1].body), None);
+    assert_eq!(w.dem.index_of_collider(handles[1].collider), None);
+    for (k, h) in [
+        (0, handles[0]),
+        (1, handles[2]),
+        (2, handles[3]),
+        (3, handles[4]),
+    ] {
+        assert_eq!(w.dem.index_of_body(h.body), Some(k));
+        assert_eq!(w.dem.index_of_collider(h.collider), Some(k));
+    }
+}
+
+#[test]
 fn teleport_rebuilds_candidates() {
     let mut w = world::World::new(stage(), 1e-3, V::ZERO);
     let sq = RoundedPolygon::rectangle(1.0, 1.0, 0.1).unwrap();

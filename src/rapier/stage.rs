@@ -240,11 +240,14 @@ impl Entry {
     }
 }
 
-/// Which colliders are DEM grains, by arena index: the hooks' O(1) lookup.
+/// Which colliders (and bodies) are DEM grains, by arena index: O(1) lookups for the hooks
+/// and for registration.
 #[derive(Debug, Clone, Default)]
 struct ColliderLookup {
     /// (generation, DEM index) per collider arena index; u32::MAX = not DEM.
     slots: Vec<(u32, u32)>,
+    /// The same per rigid-body arena index.
+    bodies: Vec<(u32, u32)>,
 }
 
 impl ColliderLookup {
@@ -256,15 +259,32 @@ impl ColliderLookup {
         }
     }
 
+    fn get_body(&self, h: RigidBodyHandle) -> Option<usize> {
+        let (i, g) = raw_body(h);
+        match self.bodies.get(i as usize) {
+            Some(&(gen, k)) if gen == g && k != u32::MAX => Some(k as usize),
+            _ => None,
+        }
+    }
+
+    /// Adds grain `k` (O(1): registration stays linear in the number of grains).
+    fn insert(&mut self, k: usize, handle: DemHandle) {
+        fn put(slots: &mut Vec<(u32, u32)>, (i, g): (u32, u32), k: usize) {
+            let i = i as usize;
+            if slots.len() <= i {
+                slots.resize(i + 1, (0, u32::MAX));
+            }
+            slots[i] = (g, k as u32);
+        }
+        put(&mut self.slots, raw_collider(handle.collider), k);
+        put(&mut self.bodies, raw_body(handle.body), k);
+    }
+
     fn rebuild(&mut self, entries: &[Entry]) {
         self.slots.clear();
+        self.bodies.clear();
         for (k, e) in entries.iter().enumerate() {
-            let (i, g) = raw_collider(e.handle.collider);
-            let i = i as usize;
-            if self.slots.len() <= i {
-                self.slots.resize(i + 1, (0, u32::MAX));
-            }
-            self.slots[i] = (g, k as u32);
+            self.insert(k, e.handle);
         }
     }
 }
@@ -482,7 +502,7 @@ impl DemStage {
 
     /// Registration index of a DEM body.
     pub fn index_of_body(&self, body: RigidBodyHandle) -> Option<usize> {
-        self.entries.iter().position(|e| e.handle.body == body)
+        self.lookup.get_body(body)
     }
 
     /// The kernel body (shape, mass, izz, type) of grain `k`.
@@ -654,7 +674,8 @@ impl DemStage {
             started: false,
             dynamic,
         });
-        self.lookup.rebuild(&self.entries);
+        self.lookup
+            .insert(self.entries.len() - 1, DemHandle { body, collider });
         self.field = None;
         Ok(DemHandle { body, collider })
     }
