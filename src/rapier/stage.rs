@@ -1048,7 +1048,9 @@ impl DemStage {
 
     /// Checks Rapier's narrow-phase pairs against the kernel: every pair with an interaction in
     /// the last evaluation, and at least one dynamic grain, should be a Rapier contact pair
-    /// (Rapier never pairs two non-dynamic bodies). Needs `record_contacts`.
+    /// (Rapier never pairs two non-dynamic bodies). Needs `record_contacts`, and
+    /// `DemSettings::dem_group: None` (with the DEM collision group Rapier lists no grain pair
+    /// at all, by design).
     pub fn check_narrow_phase(&self, narrow_phase: &NarrowPhase) -> CandidateReport {
         let mut rapier_pairs: Vec<(u32, u32)> = narrow_phase
             .contact_pairs()
