@@ -149,6 +149,7 @@ pub struct ForceField {
     slot_twists: Vec<Twist>,
     /// Per-slot sums, scattered into `forces` by body index when reordered.
     sums: Forces,
+    reorder_scratch: ReorderScratch,
     rounded: Vec<f64>,
     enclosing: Vec<f64>,
     /// The laws' centre-based reach (`PairBody::bounding`), for the skip rule.
@@ -211,6 +212,17 @@ impl Incidence {
         fill[0] = 0;
         self.start = fill;
     }
+}
+
+/// Reused buffers of [`ForceField::apply_reorder`].
+#[derive(Debug, Clone, Default)]
+struct ReorderScratch {
+    order: Vec<u32>,
+    types: Vec<u32>,
+    starts: Vec<u32>,
+    bodies: Vec<u32>,
+    f64s: Vec<f64>,
+    v2s: Vec<Vector2<f64>>,
 }
 
 /// Space-frame vertices and edges of a block of memory slots.
@@ -487,6 +499,7 @@ impl ForceField {
             slot_of: Vec::new(),
             slot_twists: Vec::new(),
             sums: Forces::default(),
+            reorder_scratch: ReorderScratch::default(),
             springs: HistoryStore::default(),
             rounded: Vec::with_capacity(bodies.len()),
             enclosing: Vec::with_capacity(bodies.len()),
@@ -879,47 +892,53 @@ impl ForceField {
         }
     }
 
-    /// Lays the per-slot data out in the Verlet list's cell order.
+    /// Lays the per-slot data out in the Verlet list's cell order (in reused buffers: no
+    /// allocation once they have grown).
     fn apply_reorder(&mut self) {
-        let order = self.neighbors.cell_order().to_vec();
         let n = self.len();
-        if order.len() != n {
+        let sc = &mut self.reorder_scratch;
+        sc.order.clear();
+        sc.order.extend_from_slice(self.neighbors.cell_order());
+        if sc.order.len() != n {
             return;
         }
-        let body_of: Vec<u32> = order
-            .iter()
-            .map(|&s| self.body_of_slot(s as usize) as u32)
-            .collect();
-        fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
-            let new: Vec<T> = order.iter().map(|&s| v[s as usize]).collect();
-            *v = new;
+        let order = &sc.order;
+        fn permute<T: Copy>(v: &mut Vec<T>, scratch: &mut Vec<T>, order: &[u32]) {
+            scratch.clear();
+            scratch.extend(order.iter().map(|&s| v[s as usize]));
+            std::mem::swap(v, scratch);
         }
-        permute(&mut self.rounded, &order);
-        permute(&mut self.enclosing, &order);
-        permute(&mut self.bound, &order);
-        permute(&mut self.reach, &order);
-        permute(&mut self.body_type, &order);
-        let mut reference = Vec::with_capacity(self.reference.len());
-        let mut vertex_start = Vec::with_capacity(n + 1);
-        vertex_start.push(0u32);
-        for &s in &order {
+        permute(&mut self.rounded, &mut sc.f64s, order);
+        permute(&mut self.enclosing, &mut sc.f64s, order);
+        permute(&mut self.bound, &mut sc.f64s, order);
+        permute(&mut self.reach, &mut sc.f64s, order);
+        permute(&mut self.body_type, &mut sc.types, order);
+        sc.v2s.clear();
+        sc.starts.clear();
+        sc.starts.push(0);
+        for &s in order {
             let s = s as usize;
             let range = self.vertex_start[s] as usize..self.vertex_start[s + 1] as usize;
-            reference.extend_from_slice(&self.reference[range]);
-            vertex_start.push(reference.len() as u32);
+            sc.v2s.extend_from_slice(&self.reference[range]);
+            sc.starts.push(sc.v2s.len() as u32);
         }
-        self.reference = reference;
-        self.vertex_start = vertex_start;
-        if body_of.iter().enumerate().all(|(k, &b)| b as usize == k) {
+        std::mem::swap(&mut self.reference, &mut sc.v2s);
+        std::mem::swap(&mut self.vertex_start, &mut sc.starts);
+        // The new slot k holds the body of old slot order[k].
+        sc.bodies.clear();
+        let old = &self.body_of;
+        sc.bodies
+            .extend(order.iter().map(|&s| old.get(s as usize).map_or(s, |&b| b)));
+        if sc.bodies.iter().enumerate().all(|(k, &b)| b as usize == k) {
             self.body_of.clear();
             self.slot_of.clear();
         } else {
+            std::mem::swap(&mut self.body_of, &mut sc.bodies);
             self.slot_of.clear();
             self.slot_of.resize(n, 0);
-            for (s, &b) in body_of.iter().enumerate() {
+            for (s, &b) in self.body_of.iter().enumerate() {
                 self.slot_of[b as usize] = s as u32;
             }
-            self.body_of = body_of;
         }
     }
 

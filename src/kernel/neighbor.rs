@@ -19,6 +19,7 @@ pub struct VerletList {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
     order: Vec<u32>,
+    fill: Vec<u32>,
 }
 
 impl VerletList {
@@ -43,6 +44,7 @@ impl VerletList {
             + heap_bytes(&self.cell_of)
             + heap_bytes(&self.cell_start)
             + heap_bytes(&self.order)
+            + heap_bytes(&self.fill)
     }
 
     /// The bodies of the last build sorted by grid cell (row-major cells): a spatial order.
@@ -160,12 +162,11 @@ impl VerletList {
         }
         self.order.clear();
         self.order.resize(n, 0);
-        {
-            let mut fill = self.cell_start.clone();
-            for (i, &c) in self.cell_of.iter().enumerate() {
-                self.order[fill[c as usize] as usize] = i as u32;
-                fill[c as usize] += 1;
-            }
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.cell_start);
+        for (i, &c) in self.cell_of.iter().enumerate() {
+            self.order[self.fill[c as usize] as usize] = i as u32;
+            self.fill[c as usize] += 1;
         }
         let limit_base = extra + self.skin;
         for i in 0..n {
