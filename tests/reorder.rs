@@ -7,8 +7,8 @@ use common::{read_fixture, scene_of, Rng};
 use nalgebra::Vector2;
 use rapier_dem::cli::ForcesOutput;
 use rapier_dem::kernel::{
-    Body, BodyState, CoeffTable, ForceField, Forces, FrictionHistory, Model, PairCoeff, PairStyle,
-    Pose, Reorder, RotationRule, Simulation, Twist,
+    Body, BodyState, CoeffTable, ForceField, Forces, FrictionHistory, Model, PairStyle, Pose,
+    Reorder, RotationRule, Simulation, Twist,
 };
 
 fn poses_twists(states: &[BodyState]) -> (Vec<Pose>, Vec<Twist>) {
@@ -75,52 +75,17 @@ fn reordered_field_equals_lammps_on_the_many_body_fixtures() {
     assert!(checked >= 3);
 }
 
-/// A dense random packing of mixed shapes, bodies in shuffled order.
+/// The properties tests' dense random packing, bodies in shuffled order.
 fn shuffled_scene(seed: u64, n: usize) -> (Vec<Body>, Vec<BodyState>, PairStyle, CoeffTable) {
-    let mut rng = Rng(seed);
-    let side = (n as f64).sqrt().ceil() as usize;
-    let mut items = vec![];
-    for k in 0..n {
-        let kind = rng.below(6);
-        let shape = common::random_shape(&mut rng, kind);
-        let body = Body::new(shape, rng.range(0.5, 2.0))
-            .unwrap()
-            .with_type(1 + rng.below(2) as u32);
-        let state = BodyState {
-            center: Vector2::new(
-                (k % side) as f64 * 1.05 + rng.range(-0.15, 0.15),
-                (k / side) as f64 * 1.05 + rng.range(-0.15, 0.15),
-            ),
-            theta: rng.range(-3.0, 3.0),
-            velocity: Vector2::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5)),
-            omega: rng.range(-1.0, 1.0),
-        };
-        items.push((rng.next_u64(), body, state));
-    }
+    let (bodies, states, style, coeffs) = common::random_scene(seed, n);
+    let mut rng = Rng(seed ^ 0x5eed);
+    let mut items: Vec<_> = bodies
+        .into_iter()
+        .zip(states)
+        .map(|bs| (rng.next_u64(), bs))
+        .collect();
     items.sort_by_key(|x| x.0);
-    let (bodies, states) = items.into_iter().map(|(_, b, s)| (b, s)).unzip();
-    let style = PairStyle {
-        c_n: 0.3,
-        c_t: 0.2,
-        mu: 0.2,
-        delta_ua: 0.5,
-        cutoff: 0.1,
-    };
-    let mut coeffs = CoeffTable::new(
-        2,
-        PairCoeff {
-            k_n: 100.0,
-            k_na: 2.0,
-        },
-    );
-    coeffs.set(
-        1,
-        2,
-        PairCoeff {
-            k_n: 60.0,
-            k_na: 1.0,
-        },
-    );
+    let (bodies, states) = items.into_iter().map(|(_, bs)| bs).unzip();
     (bodies, states, style, coeffs)
 }
 

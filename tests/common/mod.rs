@@ -175,3 +175,61 @@ pub fn random_shape(rng: &mut Rng, kind: usize) -> RoundedPolygon {
         }
     }
 }
+
+/// A dense random packing: bodies on a jittered grid of pitch ~1, overlapping and cohesive.
+pub fn random_scene(
+    seed: u64,
+    n: usize,
+) -> (
+    Vec<rapier_dem::kernel::Body>,
+    Vec<rapier_dem::kernel::BodyState>,
+    rapier_dem::kernel::PairStyle,
+    rapier_dem::kernel::CoeffTable,
+) {
+    use rapier_dem::kernel::{Body, BodyState, CoeffTable, PairCoeff, PairStyle};
+    let mut rng = Rng(seed);
+    let side = (n as f64).sqrt().ceil() as usize;
+    let mut bodies = vec![];
+    let mut states = vec![];
+    for k in 0..n {
+        let kind = rng.below(6);
+        let shape = random_shape(&mut rng, kind);
+        let mass = rng.range(0.5, 2.0);
+        let body = Body::new(shape, mass)
+            .unwrap()
+            .with_type(1 + rng.below(2) as u32);
+        bodies.push(body);
+        states.push(BodyState {
+            center: Vector2::new(
+                (k % side) as f64 * 1.05 + rng.range(-0.15, 0.15),
+                (k / side) as f64 * 1.05 + rng.range(-0.15, 0.15),
+            ),
+            theta: rng.range(-3.0, 3.0),
+            velocity: Vector2::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5)),
+            omega: rng.range(-1.0, 1.0),
+        });
+    }
+    let style = PairStyle {
+        c_n: 0.3,
+        c_t: 0.2,
+        mu: 0.2,
+        delta_ua: 0.5,
+        cutoff: 0.1,
+    };
+    let mut coeffs = CoeffTable::new(
+        2,
+        PairCoeff {
+            k_n: 100.0,
+            k_na: 2.0,
+        },
+    );
+    coeffs.set(
+        1,
+        2,
+        PairCoeff {
+            k_n: 60.0,
+            k_na: 1.0,
+        },
+    );
+    (bodies, states, style, coeffs)
+}
