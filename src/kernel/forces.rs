@@ -1065,28 +1065,7 @@ fn evaluate_one(ctx: &PairContext, a: usize, b: usize, chunk: &mut Chunk, o: &mu
         if d2 > lim * lim * (1.0 + 1e-9) {
             return false;
         }
-        let bi = pair_body(
-            i,
-            tag_i,
-            ctx.centers,
-            ctx.world,
-            ctx.edges,
-            ctx.vertex_start,
-            ctx.rounded,
-            ctx.enclosing,
-            ctx.twists,
-        );
-        let bj = pair_body(
-            j,
-            tag_j,
-            ctx.centers,
-            ctx.world,
-            ctx.edges,
-            ctx.vertex_start,
-            ctx.rounded,
-            ctx.enclosing,
-            ctx.twists,
-        );
+        let (bi, bj) = (ctx.pair_body(i, tag_i), ctx.pair_body(j, tag_j));
         let (ti, tj) = (ctx.body_type[i], ctx.body_type[j]);
         let coeff = ctx.coeffs.get(ti, tj);
         match ctx.model {
@@ -1166,28 +1145,23 @@ fn evaluate_one(ctx: &PairContext, a: usize, b: usize, chunk: &mut Chunk, o: &mu
     true
 }
 
-#[allow(clippy::too_many_arguments)]
-fn pair_body<'a>(
-    k: usize,
-    index: usize,
-    centers: &[Vector2<f64>],
-    world: &'a [Vector2<f64>],
-    edges: &'a [EdgeGeom],
-    vertex_start: &[u32],
-    rounded: &[f64],
-    enclosing: &[f64],
-    twists: &[Twist],
-) -> PairBody<'a> {
-    PairBody {
-        index,
-        center: centers[k],
-        verts: &world[vertex_start[k] as usize..vertex_start[k + 1] as usize],
-        edges: &edges[vertex_start[k] as usize
-            ..vertex_start[k] as usize
-                + super::shape::edge_count((vertex_start[k + 1] - vertex_start[k]) as usize)],
-        rr: rounded[k],
-        er: enclosing[k],
-        velocity: twists[k].velocity,
-        omega: twists[k].omega,
+impl<'a> PairContext<'a> {
+    /// The pair routine's view of the body in slot `k`, whose body index is `index`.
+    #[inline]
+    fn pair_body(&self, k: usize, index: usize) -> PairBody<'a> {
+        let (v0, v1) = (
+            self.vertex_start[k] as usize,
+            self.vertex_start[k + 1] as usize,
+        );
+        PairBody {
+            index,
+            center: self.centers[k],
+            verts: &self.world[v0..v1],
+            edges: &self.edges[v0..v0 + super::shape::edge_count(v1 - v0)],
+            rr: self.rounded[k],
+            er: self.enclosing[k],
+            velocity: self.twists[k].velocity,
+            omega: self.twists[k].omega,
+        }
     }
 }
