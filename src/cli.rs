@@ -292,6 +292,7 @@ pub fn bench(
     engine: Engine,
     steps: Option<u64>,
     threads: usize,
+    rapier_rotation: bool,
 ) -> Result<String, CliError> {
     use std::time::{Duration, Instant};
     let scene = Scene::from_path(path)?;
@@ -320,6 +321,11 @@ pub fn bench(
             let settings = crate::rapier::DemSettings {
                 threads,
                 record_contacts: false,
+                rotation: if rapier_rotation {
+                    crate::rapier::DemRotation::Rapier
+                } else {
+                    crate::rapier::DemRotation::Richardson
+                },
                 ..Default::default()
             };
             let mut world = crate::rapier::$precision::SceneWorld::new(&scene, spec.dt, settings)

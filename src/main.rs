@@ -38,6 +38,14 @@ impl From<EngineArg> for cli::Engine {
     }
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum RotationArg {
+    /// LAMMPS's Richardson rotation, set after each Rapier step.
+    Richardson,
+    /// Rapier's own rotation rule.
+    Rapier,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Contact forces, torques and pair energy of the state as given (one JSON object).
@@ -66,6 +74,10 @@ enum Command {
         /// Steps to run (default: the scene's `steps`).
         #[arg(long)]
         steps: Option<u64>,
+        /// Rotation rule of the Rapier engines: LAMMPS's Richardson update (default) or
+        /// Rapier's own (cheaper: no rotation written back each step).
+        #[arg(long, value_enum, default_value = "richardson")]
+        rotation: RotationArg,
     },
     /// Write the scene as a LAMMPS data file + input script (DIR/data.scene, DIR/in.scene).
     #[command(name = "export-lammps")]
@@ -106,7 +118,14 @@ fn main() -> ExitCode {
             engine,
             threads,
             steps,
-        } => cli::bench(&scene, engine.into(), steps, threads),
+            rotation,
+        } => cli::bench(
+            &scene,
+            engine.into(),
+            steps,
+            threads,
+            matches!(rotation, RotationArg::Rapier),
+        ),
         Command::ExportLammps { scene, dir, steps } => {
             rapier_dem::export::export_lammps(&scene, &dir, steps).map_err(cli::CliError::from)
         }

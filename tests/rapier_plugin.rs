@@ -489,6 +489,50 @@ fn dem_group_keeps_grain_pairs_out_of_rapier() {
 }
 
 #[test]
+fn spinning_grains_count_their_turns_under_both_rotation_rules() {
+    // Lone grains spinning both ways through many turns: the reported angle is the
+    // continuous one (Rapier's rule turns by atan(ω·dt) per step; Richardson by ω·dt to
+    // O((ω·dt)³)).
+    let scene = scene_of(&serde_json::json!({
+        "model": "lammps-2025",
+        "params": {"c_n": 0.1, "c_t": 0.1, "mu": 0.0, "delta_ua": 1.0, "cutoff": 0.1,
+                   "k_n": 100.0, "k_na": 2.0},
+        "bodies": [
+            {"center": [0.0, 0.0], "theta": 0.3, "vertices": [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]],
+             "rounded_radius": 0.1, "mass": 1.0, "velocity": [0.0, 0.0], "omega": 37.0},
+            {"center": [10.0, 0.0], "theta": -2.0, "vertices": [[-0.5, 0.0], [0.5, 0.0]],
+             "rounded_radius": 0.1, "mass": 1.0, "velocity": [0.0, 0.0], "omega": -23.0}
+        ],
+        "steps": 3000, "dt": 0.001, "snapshot_every": 3000
+    }));
+    for rotation in [DemRotation::Rapier, DemRotation::Richardson] {
+        let settings = DemSettings {
+            rotation,
+            ..Default::default()
+        };
+        let mut w = rapier_dem::rapier::f64::SceneWorld::new(&scene, 1e-3, settings).unwrap();
+        for _ in 0..3000 {
+            w.step().unwrap();
+        }
+        let states = w.states().unwrap();
+        for (k, (theta0, omega)) in [(0.3, 37.0f64), (-2.0, -23.0f64)].into_iter().enumerate() {
+            // Richardson's per-step error O((ω·dt)³) adds up to 6e-3 here; a lost turn is 2π.
+            let (per_step, tol) = match rotation {
+                DemRotation::Rapier => ((omega * 1e-3).atan(), 1e-8),
+                DemRotation::Richardson => (omega * 1e-3, 2e-2),
+            };
+            let expected = theta0 + 3000.0 * per_step;
+            let got = states[k].theta;
+            // 3000 steps at 0.02–0.04 rad: 70–110 rad, many full turns.
+            assert!(
+                (got - expected).abs() < tol,
+                "{rotation:?} body {k}: theta {got} vs {expected}"
+            );
+        }
+    }
+}
+
+#[test]
 fn grain_lookups_follow_registration_and_removal() {
     let mut w = world::World::new(stage(), 1e-3, V::ZERO);
     let sq = RoundedPolygon::rectangle(1.0, 1.0, 0.1).unwrap();

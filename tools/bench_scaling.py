@@ -41,9 +41,10 @@ SCENES = [
 ]
 
 
-def ours(binary, path, engine, steps, threads):
+def ours(binary, path, engine, steps, threads, rotation="richardson"):
     out = subprocess.run([binary, "bench", path, "--engine", engine, "--steps", str(steps),
-                          "--threads", str(threads)], capture_output=True, text=True, check=True).stdout
+                          "--threads", str(threads), "--rotation", rotation],
+                         capture_output=True, text=True, check=True).stdout
     rate = float(re.search(r"body-steps/s: (\S+)", out).group(1))
     mem = re.search(r"state memory: (\S+) MB \((\d+) bytes/body", out)
     split = re.search(r"split: force stage (\S+) ms/step, Rapier step (\S+) ms/step, rotation update (\S+)", out)
@@ -78,7 +79,7 @@ def main():
             continue
         steps = max(1, int(steps * a.scale))
         bodies = len(json.load(open(path))["bodies"])
-        runs = {"lammps": [], "k1": [], "k2": [], "rapier": []}
+        runs = {"lammps": [], "k1": [], "k2": [], "rapier": [], "rapier_rot": []}
         d = tempfile.mkdtemp(prefix="bench-scaling-")
         inp = None if a.no_lammps else bvl.export_lammps(path, d, steps, binary=a.bin)
         for _ in range(a.repeat):
@@ -89,6 +90,7 @@ def main():
             runs["k2"].append(ours(a.bin, path, "kernel", steps, 2))
             if rapier:
                 runs["rapier"].append(ours(a.bin, path, "rapier", steps, 1))
+                runs["rapier_rot"].append(ours(a.bin, path, "rapier", steps, 1, "rapier"))
         row = {"scene": name, "family": family, "bodies": bodies, "steps": steps}
         for k, v in runs.items():
             if v:
@@ -99,17 +101,18 @@ def main():
     meta = {"machine": machine(), "binary": a.bin, "repeat": a.repeat}
     with open(a.out, "w") as f:
         json.dump({"meta": meta, "rows": rows}, f, indent=1)
-    print("| scene | bodies | steps | LAMMPS | kernel 1 thread | ratio | kernel 2 threads | 2/1 | rapier engine | ratio | bytes/body |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| scene | bodies | steps | LAMMPS | kernel 1 thread | ratio | kernel 2 threads | 2/1 | rapier engine | ratio | rapier, Rapier's rotation | ratio | bytes/body |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         lam = r.get("lammps", {}).get("rate")
         k1, k2 = r["k1"]["rate"], r["k2"]["rate"]
         rap = r.get("rapier", {}).get("rate")
+        rot = r.get("rapier_rot", {}).get("rate")
         f = lambda x: "%.2e" % x if x else "–"  # noqa: E731
         ratio = lambda x: "%.2f" % (x / lam) if (x and lam) else "–"  # noqa: E731
-        print("| `%s` | %d | %d | %s | %s | %s | %s | %.2f | %s | %s | %s |" % (
+        print("| `%s` | %d | %d | %s | %s | %s | %s | %.2f | %s | %s | %s | %s | %s |" % (
             r["scene"], r["bodies"], r["steps"], f(lam), f(k1), ratio(k1), f(k2), k2 / k1,
-            f(rap), ratio(rap), r["k1"].get("bytes_per_body", "–")))
+            f(rap), ratio(rap), f(rot), ratio(rot), r["k1"].get("bytes_per_body", "–")))
 
 
 def machine():

@@ -69,8 +69,8 @@ def run_lammps(inp):
     return atoms * steps / t, t
 
 
-def run_ours(binary, path, engine, steps, threads):
-    cmd = [binary, "bench", path, "--engine", engine, "--steps", str(steps)]
+def run_ours(binary, path, engine, steps, threads, rotation="richardson"):
+    cmd = [binary, "bench", path, "--engine", engine, "--steps", str(steps), "--rotation", rotation]
     if threads:
         cmd += ["--threads", str(threads)]
     out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
@@ -87,13 +87,14 @@ def main():
     ap.add_argument("--bin", default=DEFAULT_BIN)
     ap.add_argument("--engine", default="kernel")
     ap.add_argument("--threads", type=int, default=0)
+    ap.add_argument("--rotation", default="richardson", help="rotation rule of the Rapier engines")
     ap.add_argument("--keep", help="directory to keep the LAMMPS data file and input in")
     a = ap.parse_args()
     scene = json.load(open(a.scene))
     d = a.keep or tempfile.mkdtemp(prefix="bench-lammps-")
     inp = export_lammps(a.scene, d, a.steps, binary=a.bin)
     lammps_rate, lt = run_lammps(inp)
-    ours_rate, _ = run_ours(a.bin, a.scene, a.engine, a.steps, a.threads)
+    ours_rate, _ = run_ours(a.bin, a.scene, a.engine, a.steps, a.threads, a.rotation)
     n = len(scene["bodies"])
     print("scene %s: %d bodies, %d steps" % (os.path.basename(a.scene), n, a.steps))
     print("LAMMPS 2025 (1 proc):  %.3e body-steps/s (loop %.2f s)" % (lammps_rate, lt))

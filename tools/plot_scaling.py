@@ -31,7 +31,8 @@ def main():
     if len(families) == 1:
         axes = [axes]
     series = [("lammps", "LAMMPS 2025, 1 core", "k", "s"), ("k1", "kernel, 1 thread", "C0", "o"),
-              ("k2", "kernel, 2 threads", "C1", "o"), ("rapier", "Rapier engine, 1 thread", "C2", "^")]
+              ("k2", "kernel, 2 threads", "C1", "o"), ("rapier", "Rapier engine, 1 thread", "C2", "^"),
+              ("rapier_rot", "Rapier engine, Rapier's rotation", "C3", "v")]
     for ax, fam in zip(axes, families):
         rs = sorted((r for r in rows if r["family"] == fam), key=lambda r: r["bodies"])
         for key, label, color, marker in series:

@@ -141,5 +141,5 @@ impl DemEnergies {
 // The rotation rules are the kernel's own, so both engines turn bodies identically.
 #[cfg(any(feature = "f64", feature = "f32"))]
 pub(crate) use crate::kernel::integrate::{
-    half_rotor, half_turn_crossing, richardson as richardson_step, rot_of_rotor, unwrap_angle,
+    half_turn_crossing, richardson as richardson_step, rot_of_rotor, unwrap_angle,
 };

@@ -69,9 +69,7 @@
 
 mod common;
 #[cfg(any(feature = "f64", feature = "f32"))]
-pub(crate) use common::{
-    half_rotor, half_turn_crossing, richardson_step, rot_of_rotor, unwrap_angle,
-};
+pub(crate) use common::{half_turn_crossing, richardson_step, rot_of_rotor, unwrap_angle};
 pub use common::{CandidateReport, DemEnergies, DemError, DemRotation, DemSettings};
 
 /// The plugin on `rapier2d-f64`.

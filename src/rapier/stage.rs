@@ -27,7 +27,7 @@ use crate::kernel::{
 use crate::scene::{RunSpec, Scene};
 
 use super::{
-    half_rotor, half_turn_crossing, richardson_step, rot_of_rotor, unwrap_angle, CandidateReport, DemEnergies,
+    half_turn_crossing, richardson_step, rot_of_rotor, unwrap_angle, CandidateReport, DemEnergies,
     DemError, DemRotation, DemSettings,
 };
 
@@ -231,6 +231,23 @@ struct Entry {
     /// Whether the half-kick start has been applied.
     started: bool,
     dynamic: bool,
+}
+
+/// The half-angle rotor h with h² = `r` (a unit complex) nearest `near`: the continuous
+/// square root, without trigonometry. (1 + cos φ, sin φ) and (sin φ, 1 − cos φ) are both
+/// parallel to the half-angle direction; the one without cancellation is used.
+fn half_angle_nearest(r: Vector2<f64>, near: Vector2<f64>) -> Vector2<f64> {
+    let h = if r.x >= 0.0 {
+        Vector2::new(1.0 + r.x, r.y)
+    } else {
+        Vector2::new(r.y, 1.0 - r.x)
+    };
+    let h = h * (1.0 / h.norm());
+    if h.dot(&near) < 0.0 {
+        -h
+    } else {
+        h
+    }
 }
 
 impl Entry {
@@ -747,18 +764,16 @@ impl DemStage {
             e.dynamic = rb.is_dynamic();
             e.body.fixed = !e.dynamic;
             let z = *rb.rotation();
-            let richardson = self.settings.rotation == DemRotation::Richardson && e.dynamic;
-            if !richardson || (z.re, z.im) != e.written {
+            if (z.re, z.im) != e.written {
                 // Rapier's rotation is authoritative (Rapier's rule, a kinematic body, or
                 // a rotation the user set): the rotation since registration is z·conj(z0).
                 let (c, s) = (to64(z.re), to64(z.im));
                 let r = Vector2::new(c * e.z0.x + s * e.z0.y, s * e.z0.x - c * e.z0.y);
                 let r = r * (1.0 / r.norm_squared().sqrt());
-                let phi = unwrap_angle(e.phi(), r.y.atan2(r.x));
+                let old = e.rotor;
+                e.rotor = half_angle_nearest(r, old);
+                e.turns += half_turn_crossing(old, e.rotor);
                 e.rot = r;
-                e.rotor = half_rotor(phi);
-                e.turns = ((phi - 2.0 * e.rotor.y.atan2(e.rotor.x)) / std::f64::consts::TAU)
-                    .round() as i64;
                 e.written = (z.re, z.im);
             }
             let pose = Pose {
