@@ -82,7 +82,9 @@ def main():
         runs = {"lammps": [], "k1": [], "k2": [], "rapier": [], "rapier_rot": []}
         d = tempfile.mkdtemp(prefix="bench-scaling-")
         inp = None if a.no_lammps else bvl.export_lammps(path, d, steps, binary=a.bin)
-        for _ in range(a.repeat):
+        # Tiny scenes run for a fraction of a second (a longer run would leave LAMMPS's
+        # exported box): more repeats instead.
+        for _ in range(a.repeat * (4 if bodies < 100 else 1)):
             if inp:
                 rate, _t = bvl.run_lammps(inp)
                 runs["lammps"].append({"rate": rate})
