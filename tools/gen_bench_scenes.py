@@ -68,24 +68,29 @@ def lattice(n, rng):
             "bodies": out, "steps": 1000, "dt": 0.001, "snapshot_every": 1000}
 
 
+def mixed_shape(rng, disk, rod, poly):
+    """One of the mixed grains: a disk of radius `disk`, a rod of half length `rod` or a
+    regular 3- to 6-gon of circumradius `poly` (rounded radius 0.05 but for the disk).
+    Returns (vertices, rounded radius)."""
+    kind = rng.randrange(6)
+    if kind == 0:
+        return [[0.0, 0.0]], disk
+    if kind == 1:
+        return [[-rod, 0.0], [rod, 0.0]], 0.05
+    m = kind + 1  # 3..6
+    verts = [[poly * math.cos(2 * math.pi * q / m), poly * math.sin(2 * math.pi * q / m)]
+             for q in range(m)]
+    return [[round(x, 12), round(y, 12)] for x, y in verts], 0.05
+
+
 def pile(n, rng):
     side = int(math.ceil(math.sqrt(n)))
     out = []
     for k in range(n):
         i, j = k % side, k // side
-        kind = rng.randrange(6)
-        rr = 0.05
-        if kind == 0:
-            verts, rr = [[0.0, 0.0]], 0.45
-        elif kind == 1:
-            verts = [[-0.35, 0.0], [0.35, 0.0]]
-        else:
-            m = kind + 1  # 3..6
-            r = 0.4
-            verts = [[r * math.cos(2 * math.pi * q / m), r * math.sin(2 * math.pi * q / m)]
-                     for q in range(m)]
+        verts, rr = mixed_shape(rng, 0.45, 0.35, 0.4)
         out.append(body((0.95 * i + rng.uniform(-0.03, 0.03), 0.95 * j + rng.uniform(-0.03, 0.03)),
-                        [[round(x, 12), round(y, 12)] for x, y in verts], rr,
+                        verts, rr,
                         theta=rng.uniform(-math.pi, math.pi),
                         v=(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1))))
     return {"model": "lammps-2025",
@@ -115,18 +120,9 @@ def hopper(n, rng):
         for i in range(m):
             if len(grains) == n:
                 break
-            kind = rng.randrange(6)
-            rr = 0.05
-            if kind == 0:
-                verts, rr = [[0.0, 0.0]], 0.4
-            elif kind == 1:
-                verts = [[-0.3, 0.0], [0.3, 0.0]]
-            else:
-                q = kind + 1
-                verts = [[0.35 * math.cos(2 * math.pi * t / q), 0.35 * math.sin(2 * math.pi * t / q)]
-                         for t in range(q)]
+            verts, rr = mixed_shape(rng, 0.4, 0.3, 0.35)
             x = -0.5 * h * (m - 1) + h * i
-            grains.append(body((x, y), [[round(a, 12), round(b, 12)] for a, b in verts], rr,
+            grains.append(body((x, y), verts, rr,
                                theta=rng.uniform(-math.pi, math.pi),
                                v=(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05))))
         j += 1
