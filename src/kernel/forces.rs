@@ -338,8 +338,6 @@ impl TransformBlock<'_> {
 
 /// Per-body sums of a block of bodies, gathered from the per-pair results.
 struct GatherBlock<'a> {
-    /// Incidence offsets of the block's bodies and the end.
-    start: &'a [u32],
     force: &'a mut [Vector2<f64>],
     torque: &'a mut [f64],
     ja_force: &'a mut [Vector2<f64>],
@@ -348,46 +346,26 @@ struct GatherBlock<'a> {
     diss_torque: &'a mut [f64],
 }
 
-impl super::par::Split for GatherBlock<'_> {
-    fn bodies(&self) -> usize {
-        self.force.len()
-    }
-    fn split(self, mid: usize) -> (Self, Self) {
-        use super::par::cut;
-        let (f0, f1) = cut(self.force, mid);
-        let (t0, t1) = cut(self.torque, mid);
-        let (jf0, jf1) = cut(self.ja_force, mid);
-        let (jt0, jt1) = cut(self.ja_torque, mid);
-        let (df0, df1) = cut(self.diss_force, mid);
-        let (dt0, dt1) = cut(self.diss_torque, mid);
-        (
-            Self {
-                start: &self.start[..=mid],
-                force: f0,
-                torque: t0,
-                ja_force: jf0,
-                ja_torque: jt0,
-                diss_force: df0,
-                diss_torque: dt0,
-            },
-            Self {
-                start: &self.start[mid..],
-                force: f1,
-                torque: t1,
-                ja_force: jf1,
-                ja_torque: jt1,
-                diss_force: df1,
-                diss_torque: dt1,
-            },
-        )
-    }
-}
+super::par::split_fields!(
+    GatherBlock,
+    force,
+    [force, torque, ja_force, ja_torque, diss_force, diss_torque]
+);
 
 impl GatherBlock<'_> {
-    fn run(self, entries: &[u32], results: &[PairResult], work: &[PairWork]) {
+    /// `first`: the block's first body; `start`: the incidence offsets of all bodies.
+    fn run(
+        self,
+        first: usize,
+        start: &[u32],
+        entries: &[u32],
+        results: &[PairResult],
+        work: &[PairWork],
+    ) {
         let fraige = !work.is_empty();
         for k in 0..self.force.len() {
-            let mine = &entries[self.start[k] as usize..self.start[k + 1] as usize];
+            let b = first + k;
+            let mine = &entries[start[b] as usize..start[b + 1] as usize];
             let (mut f, mut t) = (Vector2::zeros(), 0.0);
             for &e in mine {
                 let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
@@ -701,7 +679,7 @@ impl ForceField {
         let pool = pool_handle.as_deref();
         // §2.1: space-frame vertices once per evaluation, p = x + R·b.
         let moved = self.transform(pool, &poses[..n], &twists[..n]);
-        let mut rebuilt = self.neighbors.update_checked(
+        let rebuilt = self.neighbors.update_checked(
             &self.centers,
             &self.reach[..n],
             self.style.cutoff,
@@ -711,8 +689,7 @@ impl ForceField {
             self.apply_reorder();
             self.transform(pool, &poses[..n], &twists[..n]);
             self.neighbors.invalidate();
-            rebuilt = self
-                .neighbors
+            self.neighbors
                 .update(&self.centers, &self.reach[..n], self.style.cutoff);
         }
         let permuted = self.is_reordered();
@@ -776,7 +753,8 @@ impl ForceField {
             self.chunks.resize_with(used, Chunk::default);
         }
         if parallel {
-            if rebuilt || self.incidence.build != self.neighbors.builds() {
+            // Rebuilt with the Verlet list (a build changes the count).
+            if self.incidence.build != self.neighbors.builds() {
                 self.incidence.rebuild(pairs, n, self.neighbors.builds());
             }
             // Every entry is overwritten by its pair, so the buffers are only resized.
@@ -797,7 +775,6 @@ impl ForceField {
                 f.energy += c.energy;
             }
             let block = GatherBlock {
-                start: &self.incidence.start[..=n],
                 force: &mut f.force,
                 torque: &mut f.torque,
                 ja_force: &mut f.ja_force,
@@ -805,8 +782,11 @@ impl ForceField {
                 diss_force: &mut f.diss_force,
                 diss_torque: &mut f.diss_torque,
             };
-            let (entries, results, work) = (&self.incidence.entries, &self.results, &self.work);
-            super::par::for_blocks(pool, block, &|_, b| b.run(entries, results, work));
+            let (start, entries) = (&self.incidence.start, &self.incidence.entries);
+            let (results, work) = (&self.results, &self.work);
+            super::par::for_blocks(pool, block, &|first, b| {
+                b.run(first, start, entries, results, work)
+            });
         } else {
             // One pass on this thread, each pair added into the bodies as it is evaluated.
             // The energy is summed per chunk of pairs, as in the parallel path.

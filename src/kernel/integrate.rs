@@ -322,41 +322,19 @@ struct Loads<'a> {
     angmom: &'a mut [f64],
 }
 
-impl super::par::Split for Loads<'_> {
-    fn bodies(&self) -> usize {
-        self.inertia.len()
-    }
-    fn split(self, mid: usize) -> (Self, Self) {
-        use super::par::cut;
-        let (b0, b1) = self.inertia.split_at(mid);
-        let (pf0, pf1) = self.pair_force.split_at(mid);
-        let (pt0, pt1) = self.pair_torque.split_at(mid);
-        let (f0, f1) = self.force.split_at_mut(mid);
-        let (t0, t1) = self.torque.split_at_mut(mid);
-        let (w0, w1) = cut(self.twists, mid);
-        let (l0, l1) = cut(self.angmom, mid);
-        (
-            Self {
-                inertia: b0,
-                pair_force: pf0,
-                pair_torque: pt0,
-                force: f0,
-                torque: t0,
-                twists: w0,
-                angmom: l0,
-            },
-            Self {
-                inertia: b1,
-                pair_force: pf1,
-                pair_torque: pt1,
-                force: f1,
-                torque: t1,
-                twists: w1,
-                angmom: l1,
-            },
-        )
-    }
-}
+super::par::split_fields!(
+    Loads,
+    inertia,
+    [
+        inertia,
+        pair_force,
+        pair_torque,
+        force,
+        torque,
+        twists,
+        angmom
+    ]
+);
 
 impl Loads<'_> {
     fn run(self, gravity: Vector2<f64>, kick_dt: Option<f64>) {
@@ -392,43 +370,11 @@ struct Motion<'a> {
     torque: &'a [f64],
 }
 
-impl super::par::Split for Motion<'_> {
-    fn bodies(&self) -> usize {
-        self.inertia.len()
-    }
-    fn split(self, mid: usize) -> (Self, Self) {
-        let (b0, b1) = self.inertia.split_at(mid);
-        let (p0, p1) = self.poses.split_at_mut(mid);
-        let (w0, w1) = self.twists.split_at_mut(mid);
-        let (r0, r1) = self.rotor.split_at_mut(mid);
-        let (n0, n1) = self.turns.split_at_mut(mid);
-        let (l0, l1) = self.angmom.split_at_mut(mid);
-        let (f0, f1) = self.force.split_at(mid);
-        let (t0, t1) = self.torque.split_at(mid);
-        (
-            Self {
-                inertia: b0,
-                poses: p0,
-                twists: w0,
-                rotor: r0,
-                turns: n0,
-                angmom: l0,
-                force: f0,
-                torque: t0,
-            },
-            Self {
-                inertia: b1,
-                poses: p1,
-                twists: w1,
-                rotor: r1,
-                turns: n1,
-                angmom: l1,
-                force: f1,
-                torque: t1,
-            },
-        )
-    }
-}
+super::par::split_fields!(
+    Motion,
+    inertia,
+    [inertia, poses, twists, rotor, turns, angmom, force, torque]
+);
 
 impl Motion<'_> {
     /// First half of a step: half kick, drift, rotation.

@@ -73,11 +73,8 @@ impl VerletList {
 
     /// Rebuilds the list if needed; returns true if it did.
     pub fn update(&mut self, centers: &[Vector2<f64>], reach: &[f64], extra: f64) -> bool {
-        if self.anchor.len() == centers.len() && !self.moved_too_far(centers) {
-            return false;
-        }
-        self.build(centers, reach, extra);
-        true
+        let moved = self.anchor.len() != centers.len() || self.moved_too_far(centers);
+        self.update_checked(centers, reach, extra, moved)
     }
 
     /// Like [`Self::update`], with the displacement check done by the caller: `moved` is true

@@ -91,3 +91,39 @@ pub(crate) fn cut_ref<T>(s: &[T], mid: usize) -> (&[T], &[T]) {
         s.split_at(mid)
     }
 }
+
+/// A per-body slice that can be cut at a body index ([`cut`] / [`cut_ref`]).
+pub(crate) trait Cut: Sized {
+    /// The slice cut into `..mid` and `mid..` (an empty slice stays empty on both sides).
+    fn cut_at(self, mid: usize) -> (Self, Self);
+}
+
+impl<T> Cut for &[T] {
+    fn cut_at(self, mid: usize) -> (Self, Self) {
+        cut_ref(self, mid)
+    }
+}
+
+impl<T> Cut for &mut [T] {
+    fn cut_at(self, mid: usize) -> (Self, Self) {
+        cut(self, mid)
+    }
+}
+
+/// Implements [`Split`] for a struct whose fields are all per-body slices, cutting each at
+/// the same body; `$len` is the field that gives the number of bodies.
+macro_rules! split_fields {
+    ($ty:ident, $len:ident, [$($f:ident),* $(,)?]) => {
+        impl $crate::kernel::par::Split for $ty<'_> {
+            fn bodies(&self) -> usize {
+                self.$len.len()
+            }
+            fn split(self, mid: usize) -> (Self, Self) {
+                use $crate::kernel::par::Cut;
+                $(let $f = self.$f.cut_at(mid);)*
+                (Self { $($f: $f.0),* }, Self { $($f: $f.1),* })
+            }
+        }
+    };
+}
+pub(crate) use split_fields;
