@@ -113,7 +113,7 @@ impl Simulation {
             sim.twists[k].omega = sim.angmom[k] / b.izz;
         }
         sim.field.history_dt = 0.0;
-        sim.compute_forces();
+        sim.forces_and_loads(None);
         sim.work.start(sim.field.forces());
         sim.field.history_dt = dt;
         sim
@@ -238,11 +238,23 @@ impl Simulation {
         2.0 * u.y.atan2(u.x) + self.turns[k] as f64 * std::f64::consts::TAU
     }
 
-    fn compute_forces(&mut self) {
+    /// Pair forces of the current state and the total loads; with `kick_dt`, also the work
+    /// tallies of the step just taken (half-step velocities, as LAMMPS's fix does) and the
+    /// closing half kick, in the same pass as the loads.
+    fn forces_and_loads(&mut self, kick_dt: Option<f64>) {
         let pool = self.field.pool();
-        let pool = pool.as_deref();
         let f = self.field.compute(&self.poses, &self.twists);
         self.energy = f.energy;
+        if let Some(dt) = kick_dt {
+            let inertia = &self.inertia;
+            self.work
+                .advance(f, &self.twists, dt, |k| !inertia[k].fixed);
+        }
+        let (twists, angmom): (&mut [Twist], &mut [f64]) = if kick_dt.is_some() {
+            (&mut self.twists, &mut self.angmom)
+        } else {
+            (&mut [], &mut [])
+        };
         let g = self.gravity;
         let block = Loads {
             inertia: &self.inertia,
@@ -250,10 +262,10 @@ impl Simulation {
             pair_torque: &f.torque,
             force: &mut self.force,
             torque: &mut self.torque,
-            twists: &mut [],
-            angmom: &mut [],
+            twists,
+            angmom,
         };
-        super::par::for_blocks(pool, block, &|_, b| b.run(g, None));
+        super::par::for_blocks(pool.as_deref(), block, &|_, b| b.run(g, kick_dt));
     }
 
     /// One velocity-Verlet step: half kick, drift, rotate, forces at (x(n+1), v(n+½)), half kick.
@@ -280,24 +292,7 @@ impl Simulation {
             b.kick_drift_rotate(dt, rotation)
         });
         self.field.history_dt = dt;
-        let f = self.field.compute(&self.poses, &self.twists);
-        self.energy = f.energy;
-        // Work tallies with the half-step velocities, as LAMMPS's fix does.
-        let inertia = &self.inertia;
-        self.work
-            .advance(f, &self.twists, dt, |k| !inertia[k].fixed);
-        // Total loads and the closing half kick in one pass.
-        let g = self.gravity;
-        let block = Loads {
-            inertia: &self.inertia,
-            pair_force: &f.force,
-            pair_torque: &f.torque,
-            force: &mut self.force,
-            torque: &mut self.torque,
-            twists: &mut self.twists,
-            angmom: &mut self.angmom,
-        };
-        super::par::for_blocks(pool.as_deref(), block, &|_, b| b.run(g, Some(dt)));
+        self.forces_and_loads(Some(dt));
         self.step += 1;
     }
 }
