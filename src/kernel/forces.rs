@@ -702,27 +702,21 @@ impl ForceField {
         } else {
             &mut self.forces
         };
-        // The parallel gather overwrites every sum; the sequential pass adds into zeros.
-        for (v, used) in [
-            (&mut f.force, true),
-            (&mut f.ja_force, fraige),
-            (&mut f.diss_force, fraige),
-        ] {
-            if !parallel {
+        // The parallel gather overwrites every sum; the sequential pass adds into zeros. The
+        // tallies of the corrected law stay empty for the 2025 law.
+        fn reset<T: Clone + Default>(v: &mut Vec<T>, len: usize, zero: bool) {
+            if zero {
                 v.clear();
             }
-            v.resize(if used { n } else { 0 }, Vector2::zeros());
+            v.resize(len, T::default());
         }
-        for (v, used) in [
-            (&mut f.torque, true),
-            (&mut f.ja_torque, fraige),
-            (&mut f.diss_torque, fraige),
-        ] {
-            if !parallel {
-                v.clear();
-            }
-            v.resize(if used { n } else { 0 }, 0.0);
-        }
+        let m = if fraige { n } else { 0 };
+        reset(&mut f.force, n, !parallel);
+        reset(&mut f.torque, n, !parallel);
+        reset(&mut f.ja_force, m, !parallel);
+        reset(&mut f.ja_torque, m, !parallel);
+        reset(&mut f.diss_force, m, !parallel);
+        reset(&mut f.diss_torque, m, !parallel);
         f.energy = 0.0;
         f.contacts.clear();
         let ctx = PairContext {
