@@ -40,6 +40,9 @@ fn max_rel_diff(a: &Forces, b: &Forces) -> f64 {
     d
 }
 
+/// The reordered memory layout (slots, vertex offsets, per-slot data) against LAMMPS. These
+/// scenes are generated in near-spatial order, so the cell order rarely swaps the two bodies of
+/// a pair; pair roles are exercised by the shuffled scenes below (a role mix-up fails there).
 #[test]
 fn reordered_field_equals_lammps_on_the_many_body_fixtures() {
     let cases = read_fixture("many_body.json");
