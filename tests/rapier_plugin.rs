@@ -901,3 +901,34 @@ fn errors_are_typed() {
     .is_err());
     let _ = (Body::new(sq, 1.0).unwrap(), CoeffTable::new(1, style().1));
 }
+
+/// The Rapier stage on a thread pool (a scene above the 2,048-body threshold, where the
+/// whole step runs on the pool) moves every grain exactly as on one thread.
+#[test]
+fn threads_do_not_change_the_rapier_engine() {
+    let scene = dense_scene(50, 50, 11, -1.0, 40);
+    let run = |threads: usize| {
+        let settings = DemSettings {
+            threads,
+            ..DemSettings::default()
+        };
+        rapier_dem::rapier::f64::run_scene_with(&scene_of(&scene), spec_of(&scene), settings)
+            .unwrap()
+    };
+    let one = run(1);
+    assert!(has_contacts(&one));
+    assert!(one.snapshots.last().unwrap().pe != 0.0);
+    for threads in [2, 3] {
+        let many = run(threads);
+        for (a, b) in one.snapshots.iter().zip(&many.snapshots) {
+            assert_eq!(a.pe.to_bits(), b.pe.to_bits(), "step {}", a.step);
+            for (x, y) in a.bodies.iter().zip(&b.bodies) {
+                assert_eq!(x.center, y.center, "step {}", a.step);
+                assert_eq!(x.theta.to_bits(), y.theta.to_bits());
+                assert_eq!(x.velocity, y.velocity);
+                assert_eq!(x.omega.to_bits(), y.omega.to_bits());
+            }
+        }
+        assert_eq!(one.snapshots.len(), many.snapshots.len());
+    }
+}

@@ -10,7 +10,7 @@ pub mod lammps2025;
 pub mod law;
 pub mod neighbor;
 pub mod pair;
-mod par;
+pub(crate) mod par;
 pub mod params;
 pub mod shape;
 

@@ -906,8 +906,10 @@ impl DemStage {
         if !(params.dt.is_finite() && params.dt > 0.0) {
             return Err(DemError::BadTimeStep(to64(params.dt)));
         }
-        self.prepare_step(bodies, gravity)?;
-        {
+        // On a DEM pool, the whole step runs on it (see `SceneWorld::step_timed`).
+        let pool = self.field.as_ref().and_then(|f| f.pool());
+        crate::kernel::par::in_pool(pool.as_deref(), || {
+            self.prepare_step(bodies, gravity)?;
             let dem_hooks = DemHooks {
                 lookup: &self.lookup,
                 inner: hooks,
@@ -927,8 +929,8 @@ impl DemStage {
                 &dem_hooks,
                 events,
             );
-        }
-        self.finish_step(bodies, params.dt)
+            self.finish_step(bodies, params.dt)
+        })
     }
 
     /// Pair forces and torques of the last evaluation (after a step: the forces that step
@@ -1188,6 +1190,13 @@ impl SceneWorld {
         if !(self.params.dt.is_finite() && self.params.dt > 0.0) {
             return Err(DemError::BadTimeStep(to64(self.params.dt)));
         }
+        // On a DEM pool, the whole step runs on it: the force stage's parallel loops then
+        // start without a cross-thread wake-up, and no idle worker spins against Rapier.
+        let pool = self.stage.field.as_ref().and_then(|f| f.pool());
+        crate::kernel::par::in_pool(pool.as_deref(), || self.step_timed_here())
+    }
+
+    fn step_timed_here(&mut self) -> Result<[std::time::Duration; 3], DemError> {
         let t0 = std::time::Instant::now();
         self.stage.prepare_step(&mut self.bodies, self.gravity)?;
         let t1 = std::time::Instant::now();
