@@ -183,11 +183,14 @@ pub fn run_kernel(
 ) -> RunOutput {
     let mut sim = scene.simulation(dt, rotation);
     let mut snapshots = vec![snapshot(&sim)];
-    for n in 1..=steps {
-        sim.step();
-        if n % every == 0 || n == steps {
-            snapshots.push(snapshot(&sim));
-        }
+    let every = every.max(1);
+    let mut n = 0;
+    while n < steps {
+        // Up to the next snapshot (every `every` steps, and the last step).
+        let stretch = (every - n % every).min(steps - n);
+        sim.steps(stretch);
+        n += stretch;
+        snapshots.push(snapshot(&sim));
     }
     RunOutput { snapshots }
 }
@@ -349,10 +352,10 @@ pub fn bench(
             sim.field.set_threads(threads);
             let t0 = Instant::now();
             let builds0 = sim.field.neighbors().builds();
-            for _ in 0..steps {
-                sim.step();
-                pair_evals += sim.field.neighbors().pairs().len() as u64;
-            }
+            let evals0 = sim.field.pair_evaluations();
+            // All steps in one hand-off to the pool (as a user's loop of `steps(n)` would).
+            sim.steps(steps);
+            pair_evals = sim.field.pair_evaluations() - evals0;
             rebuilds = Some(sim.field.neighbors().builds() - builds0);
             state_bytes = Some(sim.memory_bytes());
             t0.elapsed()

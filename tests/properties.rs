@@ -259,8 +259,14 @@ fn results_are_bitwise_identical_for_any_thread_count() {
                 Vector2::new(0.0, -1.0),
                 RotationRule::Richardson,
             );
-            for _ in 0..20 {
-                sim.step();
+            if threads == 1 {
+                for _ in 0..20 {
+                    sim.step();
+                }
+            } else {
+                // `steps(n)` (workers kept awake between steps) equals n single steps.
+                sim.steps(13);
+                sim.steps(7);
             }
             let contacts = sim.pair_forces().contacts.len();
             let springs = sim.field.springs().len();

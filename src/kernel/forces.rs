@@ -163,6 +163,7 @@ pub struct ForceField {
     edges: Vec<EdgeGeom>,
     centers: Vec<Vector2<f64>>,
     neighbors: VerletList,
+    pair_evaluations: u64,
     springs: HistoryStore,
     incidence: Incidence,
     results: Vec<PairResult>,
@@ -490,6 +491,7 @@ impl ForceField {
             edges: Vec::new(),
             centers: Vec::with_capacity(bodies.len()),
             neighbors: VerletList::new(skin),
+            pair_evaluations: 0,
             incidence: Incidence::default(),
             results: Vec::new(),
             work: Vec::new(),
@@ -670,7 +672,17 @@ impl ForceField {
         &self.forces
     }
 
+    /// Candidate pairs evaluated so far, summed over all evaluations (for throughput).
+    pub fn pair_evaluations(&self) -> u64 {
+        self.pair_evaluations
+    }
+
     fn compute_on_pool(&mut self, poses: &[Pose], twists: &[Twist]) {
+        self.compute_pairs(poses, twists);
+        self.pair_evaluations += self.neighbors.pairs().len() as u64;
+    }
+
+    fn compute_pairs(&mut self, poses: &[Pose], twists: &[Twist]) {
         let n = self.len();
         debug_assert_eq!(poses.len(), n);
         debug_assert_eq!(twists.len(), n);

@@ -274,6 +274,17 @@ impl Simulation {
         super::par::in_pool(pool.as_deref(), || self.step_on_pool());
     }
 
+    /// `n` steps like [`Self::step`], handed to the thread pool once: between steps its
+    /// workers stay awake instead of being woken for each step (the same states bit for bit).
+    pub fn steps(&mut self, n: u64) {
+        let pool = self.field.pool();
+        super::par::in_pool_awake(pool.as_deref(), || {
+            for _ in 0..n {
+                self.step_on_pool();
+            }
+        });
+    }
+
     fn step_on_pool(&mut self) {
         let dt = self.dt;
         let rotation = self.rotation;

@@ -83,6 +83,42 @@ pub(crate) fn in_pool<R: Send>(pool: Option<&Pool>, f: impl FnOnce() -> R + Send
     f()
 }
 
+/// Like [`in_pool`], keeping the pool's other workers awake while `f` runs: between the
+/// parallel loops of a step they poll for work instead of going to sleep, so a loop does not
+/// wait for a sleeping thread to be woken (slow on virtual machines, where the wake-up of an
+/// idle vCPU goes through the hypervisor). Use it around whole steps, not short calls.
+pub(crate) fn in_pool_awake<R: Send>(pool: Option<&Pool>, f: impl FnOnce() -> R + Send) -> R {
+    #[cfg(feature = "parallel")]
+    if let Some(pool) = pool {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        return pool.install(|| {
+            let done = AtomicBool::new(false);
+            let driver = rayon::current_thread_index();
+            rayon::scope(|s| {
+                for _ in 1..rayon::current_num_threads() {
+                    s.spawn(|_| {
+                        // The driver itself may pick this job up while it waits in a join:
+                        // it must return at once, not poll for its own end.
+                        if rayon::current_thread_index() == driver {
+                            return;
+                        }
+                        while !done.load(Ordering::Acquire) {
+                            if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                                std::thread::yield_now();
+                            }
+                        }
+                    });
+                }
+                let r = f();
+                done.store(true, Ordering::Release);
+                r
+            })
+        });
+    }
+    let _ = pool;
+    f()
+}
+
 /// Read-only version of [`cut`].
 pub(crate) fn cut_ref<T>(s: &[T], mid: usize) -> (&[T], &[T]) {
     if s.is_empty() {
