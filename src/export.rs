@@ -5,7 +5,7 @@
 //! The files are those `tools/lammps_oracle.py` builds for a run (`_build_case`), with the
 //! settings of the benchmark tool: `neighbor SKIN bin` with SKIN = 2·max rounded radius +
 //! cutoff + 0.1 (LAMMPS's neighbour cutoff leaves out the rounded radii and the cutoff),
-//! LAMMPS's default atom sorting, box padding 5 + ½·steps·dt, `thermo_style custom step ke pe`
+//! LAMMPS's default atom sorting, box padding 5 + T·(v_max + ½) + ½·|g|·T² (T = steps·dt), `thermo_style custom step ke pe`
 //! printed at step 0 and at the last step. Numbers are written as Python's `repr` writes them
 //! (shortest round-trip digits), so every value reaches LAMMPS bit for bit.
 //!
@@ -252,7 +252,16 @@ pub fn lammps_files(
         })
         .collect();
     let skin = 2.0 * max_rr + style.cutoff + 0.1;
-    let box_pad = 5.0 + 0.5 * steps as f64 * dt;
+    // Room for the run: 5 plus the farthest a body can get at its initial speed (+ 0.5)
+    // and under gravity in steps·dt, so a long run does not leave LAMMPS's fixed box.
+    let t = steps as f64 * dt;
+    let vmax = states
+        .iter()
+        .map(|s| (s.velocity.x * s.velocity.x + s.velocity.y * s.velocity.y).sqrt())
+        .fold(0.0, f64::max);
+    let (gx, gy) = (scene.gravity.x, scene.gravity.y);
+    let g = (gx * gx + gy * gy).sqrt();
+    let box_pad = 5.0 + t * (vmax + 0.5) + 0.5 * g * t * t;
     let rmax = radii.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let (mut xmin, mut xmax) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut ymin, mut ymax) = (f64::INFINITY, f64::NEG_INFINITY);

@@ -7,11 +7,12 @@ calls the Rust verb).
 
 writes DIR/data.scene and DIR/in.scene exactly as `bench_vs_lammps.export_lammps` did: the
 "run" case of `lammps_oracle._build_case` with skin = 2*max rr + cutoff + 0.1,
-box_pad = 5 + 0.5*steps*dt, `neighbor SKIN bin`, LAMMPS's default atom sorting and a
+box_pad = 5 + T*(vmax + 0.5) + 0.5*|g|*T*T (T = steps*dt), `neighbor SKIN bin`, LAMMPS's default atom sorting and a
 `step ke pe` thermo line at step 0 and the last step. Standard library only (no LAMMPS).
 """
 
 import json
+import math
 import os
 import sys
 
@@ -29,7 +30,17 @@ def export_lammps(scene, out_dir, steps):
     bodies = scene["bodies"]
     max_rr = max(float(b["rounded_radius"]) for b in bodies)
     skin = 2.0 * max_rr + float(scene["params"]["cutoff"]) + 0.1
-    case = lo._build_case(scene, "run", skin=skin, box_pad=5.0 + 0.5 * steps * float(scene["dt"]))
+    t = steps * float(scene["dt"])
+    vmax = 0.0
+    for b in bodies:
+        if b.get("fixed", False):
+            continue  # a fixed body does not move, whatever velocity the file gives
+        vx, vy = (float(c) for c in b.get("velocity", [0.0, 0.0]))
+        vmax = max(vmax, math.sqrt(vx * vx + vy * vy))
+    gx, gy = (float(c) for c in scene.get("gravity", [0.0, 0.0]))
+    g = math.sqrt(gx * gx + gy * gy)
+    box_pad = 5.0 + t * (vmax + 0.5) + 0.5 * g * t * t
+    case = lo._build_case(scene, "run", skin=skin, box_pad=box_pad)
     os.makedirs(out_dir, exist_ok=True)
     data = os.path.join(out_dir, "data.scene")
     with open(data, "w") as f:
