@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """The benchmark table and scaling data of BENCHMARKS.md: every bench scene with LAMMPS and
-rapier-dem in the same run (kernel on 1 and 2 threads, the Rapier engine on 1 thread).
+rapier-dem in the same run (kernel on 1 and 2 threads, the Rapier engine on 1 thread with either rotation rule, and on
+2 threads from 2,048 bodies).
 
     python3 tools/bench_scaling.py [--bin target/release/rapier-dem] [--out docs/bench/results.json]
                                    [--scale 1.0] [--only NAME ...] [--no-lammps]
@@ -27,7 +28,7 @@ import bench_vs_lammps as bvl  # noqa: E402
 
 # (scene, family, bodies label, steps at scale 1, rapier engine too)
 SCENES = [
-    ("squares_32", "squares", 32, 4000, False),
+    ("squares_32", "squares", 32, 10000, False),
     ("squares_512", "squares", 512, 2000, False),
     ("squares_8192", "squares", 8192, 200, False),
     ("pile_1000", "pile", 1000, 1000, True),
@@ -79,11 +80,10 @@ def main():
             continue
         steps = max(1, int(steps * a.scale))
         bodies = len(json.load(open(path))["bodies"])
-        runs = {"lammps": [], "k1": [], "k2": [], "rapier": [], "rapier_rot": []}
+        runs = {"lammps": [], "k1": [], "k2": [], "rapier": [], "rapier_rot": [], "rapier2": []}
         d = tempfile.mkdtemp(prefix="bench-scaling-")
         inp = None if a.no_lammps else bvl.export_lammps(path, d, steps, binary=a.bin)
-        # Tiny scenes run for a fraction of a second (a longer run would leave LAMMPS's
-        # exported box): more repeats instead.
+        # Tiny scenes run for a fraction of a second: more repeats.
         for _ in range(a.repeat * (4 if bodies < 100 else 1)):
             if inp:
                 rate, _t = bvl.run_lammps(inp)
@@ -93,6 +93,8 @@ def main():
             if rapier:
                 runs["rapier"].append(ours(a.bin, path, "rapier", steps, 1))
                 runs["rapier_rot"].append(ours(a.bin, path, "rapier", steps, 1, "rapier"))
+                if bodies >= 2048:
+                    runs["rapier2"].append(ours(a.bin, path, "rapier", steps, 2))
         row = {"scene": name, "family": family, "bodies": bodies, "steps": steps}
         for k, v in runs.items():
             if v:
@@ -103,18 +105,20 @@ def main():
     meta = {"machine": machine(), "binary": a.bin, "repeat": a.repeat}
     with open(a.out, "w") as f:
         json.dump({"meta": meta, "rows": rows}, f, indent=1)
-    print("| scene | bodies | steps | LAMMPS | kernel 1 thread | ratio | kernel 2 threads | 2/1 | rapier engine | ratio | rapier, Rapier's rotation | ratio | bytes/body |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| scene | bodies | steps | LAMMPS | kernel 1 thread | ratio | kernel 2 threads | 2/1 | rapier engine | ratio | rapier, Rapier's rotation | ratio | rapier 2 threads | ratio | bytes/body |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         lam = r.get("lammps", {}).get("rate")
         k1, k2 = r["k1"]["rate"], r["k2"]["rate"]
         rap = r.get("rapier", {}).get("rate")
         rot = r.get("rapier_rot", {}).get("rate")
+        rap2 = r.get("rapier2", {}).get("rate")
         f = lambda x: "%.2e" % x if x else "–"  # noqa: E731
         ratio = lambda x: "%.2f" % (x / lam) if (x and lam) else "–"  # noqa: E731
-        print("| `%s` | %d | %d | %s | %s | %s | %s | %.2f | %s | %s | %s | %s | %s |" % (
+        print("| `%s` | %d | %d | %s | %s | %s | %s | %.2f | %s | %s | %s | %s | %s | %s | %s |" % (
             r["scene"], r["bodies"], r["steps"], f(lam), f(k1), ratio(k1), f(k2), k2 / k1,
-            f(rap), ratio(rap), f(rot), ratio(rot), r["k1"].get("bytes_per_body", "–")))
+            f(rap), ratio(rap), f(rot), ratio(rot), f(rap2), ratio(rap2),
+            r["k1"].get("bytes_per_body", "–")))
 
 
 def machine():
