@@ -7,8 +7,8 @@ rapier-dem in the same run (kernel on 1 and 2 threads, the Rapier engine on 1 th
                                    [--scale 1.0] [--only NAME ...] [--no-lammps]
 
 Needs the bench scenes (`python3 tools/gen_bench_scenes.py --big`) and the LAMMPS venv
-(`.venv-lammps`, see tools/README.md). Steps per scene are chosen so that each run lasts
-about a second (`--scale` multiplies them). Each measurement is the best of `--repeat` runs
+(`.venv-lammps`, see tools/README.md). Steps per scene are chosen so that each kernel run lasts
+about a second (one-off costs such as the first Verlet build then weigh little) (`--scale` multiplies them). Each measurement is the best of `--repeat` runs
 (default 2), LAMMPS and rapier-dem interleaved, because this machine's speed drifts.
 Writes the JSON results and prints a Markdown table; `tools/plot_scaling.py` draws the plot.
 """
@@ -29,16 +29,16 @@ import bench_vs_lammps as bvl  # noqa: E402
 # (scene, family, bodies label, steps at scale 1, rapier engine too)
 SCENES = [
     ("squares_32", "squares", 32, 10000, False),
-    ("squares_512", "squares", 512, 2000, False),
-    ("squares_8192", "squares", 8192, 200, False),
-    ("pile_1000", "pile", 1000, 1000, True),
-    ("pile_10000", "pile", 10000, 100, True),
-    ("pile_100000", "pile", 100000, 20, False),
-    ("lattice_1024", "lattice", 1024, 400, True),
-    ("lattice_10000", "lattice", 10000, 40, True),
-    ("lattice_100000", "lattice", 100000, 10, False),
-    ("hopper_2000", "hopper", 2000, 500, True),
-    ("hopper_20000", "hopper", 20000, 50, True),
+    ("squares_512", "squares", 512, 10000, False),
+    ("squares_8192", "squares", 8192, 1000, False),
+    ("pile_1000", "pile", 1000, 8000, True),
+    ("pile_10000", "pile", 10000, 800, True),
+    ("pile_100000", "pile", 100000, 80, False),
+    ("lattice_1024", "lattice", 1024, 2000, True),
+    ("lattice_10000", "lattice", 10000, 200, True),
+    ("lattice_100000", "lattice", 100000, 25, False),
+    ("hopper_2000", "hopper", 2000, 4000, True),
+    ("hopper_20000", "hopper", 20000, 300, True),
 ]
 
 
