@@ -172,26 +172,33 @@ fn shuffled_input_is_reordered_and_runs_like_the_input_order() {
     }
 }
 
+/// Reordered (the parallel pair loop then mostly adds straight into owned bodies) and left
+/// scattered (`Never`: most bodies meet pairs in several parts, so every body is gathered),
+/// the results are those of one thread, bit for bit.
 #[test]
 fn reordered_results_are_bitwise_identical_for_any_thread_count() {
     let scene = shuffled_scene(9, 4500);
     for model in [Model::Lammps2025, Model::Fraige] {
-        let run = |threads| {
-            let mut sim = simulation(model, Reorder::Auto, threads, &scene);
-            for _ in 0..15 {
-                sim.step();
+        for reorder in [Reorder::Auto, Reorder::Never] {
+            let run = |threads| {
+                let mut sim = simulation(model, reorder, threads, &scene);
+                for _ in 0..15 {
+                    sim.step();
+                }
+                assert_eq!(sim.field.is_reordered(), reorder == Reorder::Auto);
+                (sim.states(), sim.pair_energy().to_bits())
+            };
+            let (a, ea) = run(1);
+            for threads in [2, 3] {
+                let (b, eb) = run(threads);
+                assert_eq!(ea, eb, "{model:?} {reorder:?} {threads}");
+                for (x, y) in a.iter().zip(&b) {
+                    assert_eq!(x.center.x.to_bits(), y.center.x.to_bits());
+                    assert_eq!(x.center.y.to_bits(), y.center.y.to_bits());
+                    assert_eq!(x.theta.to_bits(), y.theta.to_bits());
+                    assert_eq!(x.omega.to_bits(), y.omega.to_bits());
+                }
             }
-            assert!(sim.field.is_reordered());
-            (sim.states(), sim.pair_energy().to_bits())
-        };
-        let (a, ea) = run(1);
-        let (b, eb) = run(2);
-        assert_eq!(ea, eb, "{model:?}");
-        for (x, y) in a.iter().zip(&b) {
-            assert_eq!(x.center.x.to_bits(), y.center.x.to_bits());
-            assert_eq!(x.center.y.to_bits(), y.center.y.to_bits());
-            assert_eq!(x.theta.to_bits(), y.theta.to_bits());
-            assert_eq!(x.omega.to_bits(), y.omega.to_bits());
         }
     }
 }
