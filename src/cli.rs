@@ -333,15 +333,11 @@ pub fn bench(
             };
             let mut world = crate::rapier::$precision::SceneWorld::new(&scene, spec.dt, settings)
                 .map_err(|e| rapier_error(path, e))?;
-            let mut parts = [Duration::ZERO; 3];
             let t0 = Instant::now();
-            for _ in 0..steps {
-                let t = world.step_timed().map_err(|e| rapier_error(path, e))?;
-                for (sum, part) in parts.iter_mut().zip(t) {
-                    *sum += part;
-                }
-                pair_evals += world.stage.candidate_pairs().len() as u64;
-            }
+            let (parts, evals) = world
+                .steps_timed(steps)
+                .map_err(|e| rapier_error(path, e))?;
+            pair_evals += evals;
             split = Some(parts);
             t0.elapsed()
         }};
@@ -355,7 +351,7 @@ pub fn bench(
             let evals0 = sim.field.pair_evaluations();
             // All steps in one hand-off to the pool (as a user's loop of `steps(n)` would).
             sim.steps(steps);
-            pair_evals = sim.field.pair_evaluations() - evals0;
+            pair_evals += sim.field.pair_evaluations() - evals0;
             rebuilds = Some(sim.field.neighbors().builds() - builds0);
             state_bytes = Some(sim.memory_bytes());
             t0.elapsed()

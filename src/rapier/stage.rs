@@ -908,7 +908,7 @@ impl DemStage {
         }
         // On a DEM pool, the whole step runs on it (see `SceneWorld::step_timed`).
         let pool = self.field.as_ref().and_then(|f| f.pool());
-        crate::kernel::par::in_pool(pool.as_deref(), || {
+        crate::kernel::par::in_pool_awake(pool.as_deref(), || {
             self.prepare_step(bodies, gravity)?;
             let dem_hooks = DemHooks {
                 lookup: &self.lookup,
@@ -1181,19 +1181,50 @@ impl SceneWorld {
         })
     }
 
-    /// One step.
     /// One step like [`Self::step`], timing its three parts: the DEM force stage, Rapier's
     /// `PhysicsPipeline::step`, and the rotation update (for `rapier-dem bench`).
     pub fn step_timed(
         &mut self,
     ) -> Result<[std::time::Duration; 3], DemError> {
+        self.steps_timed(1).map(|(t, _)| t)
+    }
+
+    /// `n` steps like [`Self::step_timed`], handed to the DEM thread pool (if any) once
+    /// rather than once per step; returns the summed split and the number of candidate pairs
+    /// evaluated.
+    pub fn steps_timed(
+        &mut self,
+        n: u64,
+    ) -> Result<([std::time::Duration; 3], u64), DemError> {
         if !(self.params.dt.is_finite() && self.params.dt > 0.0) {
             return Err(DemError::BadTimeStep(to64(self.params.dt)));
         }
-        // On a DEM pool, the whole step runs on it: the force stage's parallel loops then
-        // start without a cross-thread wake-up, and no idle worker spins against Rapier.
+        let mut parts = [std::time::Duration::ZERO; 3];
+        let mut evals = 0u64;
+        let mut done = 0;
+        let mut one = |w: &mut Self| -> Result<(), DemError> {
+            let t = w.step_timed_here()?;
+            for (sum, part) in parts.iter_mut().zip(t) {
+                *sum += part;
+            }
+            evals += w.stage.candidate_pairs().len() as u64;
+            Ok(())
+        };
+        // The pool exists once the force field does (the first evaluation makes it).
+        if self.stage.field.is_none() && n > 0 {
+            one(self)?;
+            done = 1;
+        }
+        // On a DEM pool, the steps run on it: the force stage's parallel loops then start
+        // without a cross-thread wake-up, and no idle worker spins against Rapier.
         let pool = self.stage.field.as_ref().and_then(|f| f.pool());
-        crate::kernel::par::in_pool(pool.as_deref(), || self.step_timed_here())
+        crate::kernel::par::in_pool_awake(pool.as_deref(), || {
+            for _ in done..n {
+                one(self)?;
+            }
+            Ok::<(), DemError>(())
+        })?;
+        Ok((parts, evals))
     }
 
     fn step_timed_here(&mut self) -> Result<[std::time::Duration; 3], DemError> {
