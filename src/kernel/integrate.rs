@@ -242,7 +242,13 @@ impl Simulation {
     /// tallies of the step just taken (half-step velocities, as LAMMPS's fix does) and the
     /// closing half kick, in the same pass as the loads.
     fn forces_and_loads(&mut self, kick_dt: Option<f64>) {
-        let pool = self.field.pool();
+        self.forces(kick_dt);
+        self.compute_loads(kick_dt);
+    }
+
+    /// Pair forces of the current state; with `kick_dt`, the work tallies of the step just
+    /// taken.
+    fn forces(&mut self, kick_dt: Option<f64>) {
         let f = self.field.compute(&self.poses, &self.twists);
         self.energy = f.energy;
         if let Some(dt) = kick_dt {
@@ -250,6 +256,12 @@ impl Simulation {
             self.work
                 .advance(f, &self.twists, dt, |k| !inertia[k].fixed);
         }
+    }
+
+    /// Total loads of the last forces; with `kick_dt`, the closing half kick in the same pass.
+    fn compute_loads(&mut self, kick_dt: Option<f64>) {
+        let pool = self.field.pool();
+        let f = self.field.forces();
         let (twists, angmom): (&mut [Twist], &mut [f64]) = if kick_dt.is_some() {
             (&mut self.twists, &mut self.angmom)
         } else {
@@ -271,23 +283,23 @@ impl Simulation {
     /// One velocity-Verlet step: half kick, drift, rotate, forces at (x(n+1), v(n+½)), half kick.
     pub fn step(&mut self) {
         let pool = self.field.pool();
-        super::par::in_pool(pool.as_deref(), || self.step_on_pool());
+        super::par::in_pool(pool.as_deref(), || self.steps_on_pool(1));
     }
 
-    /// `n` steps like [`Self::step`], handed to the thread pool once: between steps its
-    /// workers stay awake instead of being woken for each step (the same states bit for bit).
+    /// `n` steps like [`Self::step`], bit for bit, but faster: handed to the thread pool
+    /// once, with its workers kept awake between steps instead of being woken for each, and
+    /// each step's closing half kick done in one pass with the next step's first half.
     pub fn steps(&mut self, n: u64) {
         let pool = self.field.pool();
-        super::par::in_pool_awake(pool.as_deref(), || {
-            for _ in 0..n {
-                self.step_on_pool();
-            }
-        });
+        super::par::in_pool_awake(pool.as_deref(), || self.steps_on_pool(n));
     }
 
-    fn step_on_pool(&mut self) {
-        let dt = self.dt;
-        let rotation = self.rotation;
+    fn steps_on_pool(&mut self, n: u64) {
+        if n == 0 {
+            return;
+        }
+        let (dt, rotation) = (self.dt, self.rotation);
+        let pool = self.field.pool();
         let block = Motion {
             inertia: &self.inertia,
             poses: &mut self.poses,
@@ -298,13 +310,32 @@ impl Simulation {
             force: &self.force,
             torque: &self.torque,
         };
-        let pool = self.field.pool();
         super::par::for_blocks(pool.as_deref(), block, &|_, b| {
             b.kick_drift_rotate(dt, rotation)
         });
         self.field.history_dt = dt;
-        self.forces_and_loads(Some(dt));
+        self.forces(Some(dt));
         self.step += 1;
+        for _ in 1..n {
+            let g = self.gravity;
+            let f = self.field.forces();
+            let block = Advance {
+                inertia: &self.inertia,
+                pair_force: &f.force,
+                pair_torque: &f.torque,
+                force: &mut self.force,
+                torque: &mut self.torque,
+                poses: &mut self.poses,
+                twists: &mut self.twists,
+                rotor: &mut self.rotor,
+                turns: &mut self.turns,
+                angmom: &mut self.angmom,
+            };
+            super::par::for_blocks(pool.as_deref(), block, &|_, b| b.run(g, dt, rotation));
+            self.forces(Some(dt));
+            self.step += 1;
+        }
+        self.compute_loads(Some(dt));
     }
 }
 
@@ -346,20 +377,122 @@ impl Loads<'_> {
     fn run(self, gravity: Vector2<f64>, kick_dt: Option<f64>) {
         let dtf = kick_dt.map(|dt| 0.5 * dt);
         for (k, b) in self.inertia.iter().enumerate() {
+            let (f, t) = total_load(b, self.pair_force[k], self.pair_torque[k], gravity);
+            self.force[k] = f;
+            self.torque[k] = t;
+            if let (Some(dtf), false) = (dtf, b.fixed) {
+                // Second half kick of velocity Verlet.
+                half_kick(b, f, t, &mut self.twists[k], &mut self.angmom[k], dtf);
+            }
+        }
+    }
+}
+
+/// Pair force plus gravity, and the pair torque; zero on a fixed body.
+#[inline]
+fn total_load(
+    b: &Inertia,
+    pair_force: Vector2<f64>,
+    pair_torque: f64,
+    gravity: Vector2<f64>,
+) -> (Vector2<f64>, f64) {
+    if b.fixed {
+        (Vector2::zeros(), 0.0)
+    } else {
+        (pair_force + gravity * b.mass, pair_torque)
+    }
+}
+
+/// Half kick by `dtf` = dt/2; LAMMPS kicks the angular momentum L, ω = L/I.
+#[inline]
+fn half_kick(
+    b: &Inertia,
+    force: Vector2<f64>,
+    torque: f64,
+    tw: &mut Twist,
+    angmom: &mut f64,
+    dtf: f64,
+) {
+    tw.velocity += force * (dtf / b.mass);
+    *angmom += dtf * torque;
+    tw.omega = *angmom / b.izz;
+}
+
+/// Drift by dt with the kicked velocity, and rotation by the kicked angular velocity.
+#[inline]
+fn drift_rotate(
+    pose: &mut Pose,
+    tw: &Twist,
+    rotor: &mut Vector2<f64>,
+    turns: &mut i64,
+    dt: f64,
+    rotation: RotationRule,
+) {
+    pose.center += tw.velocity * dt;
+    let u_old = *rotor;
+    let u = match rotation {
+        RotationRule::Richardson => richardson(u_old, tw.omega * dt * 0.5),
+        RotationRule::Linearized => linearized(u_old, tw.omega * dt),
+    };
+    *rotor = u;
+    pose.rot = rot_of_rotor(u);
+    *turns += half_turn_crossing(u_old, u);
+}
+
+/// The end of one step and the start of the next for a block of bodies, in one pass: the
+/// loads of the new forces, the closing half kick, then the next step's half kick, drift and
+/// rotation (each body's arithmetic exactly that of the two passes apart).
+struct Advance<'a> {
+    inertia: &'a [Inertia],
+    pair_force: &'a [Vector2<f64>],
+    pair_torque: &'a [f64],
+    force: &'a mut [Vector2<f64>],
+    torque: &'a mut [f64],
+    poses: &'a mut [Pose],
+    twists: &'a mut [Twist],
+    rotor: &'a mut [Vector2<f64>],
+    turns: &'a mut [i64],
+    angmom: &'a mut [f64],
+}
+
+super::par::split_fields!(
+    Advance,
+    inertia,
+    [
+        inertia,
+        pair_force,
+        pair_torque,
+        force,
+        torque,
+        poses,
+        twists,
+        rotor,
+        turns,
+        angmom
+    ]
+);
+
+impl Advance<'_> {
+    fn run(self, gravity: Vector2<f64>, dt: f64, rotation: RotationRule) {
+        let dtf = 0.5 * dt;
+        for (k, b) in self.inertia.iter().enumerate() {
+            let (f, t) = total_load(b, self.pair_force[k], self.pair_torque[k], gravity);
+            self.force[k] = f;
+            self.torque[k] = t;
             if b.fixed {
-                self.force[k] = Vector2::zeros();
-                self.torque[k] = 0.0;
                 continue;
             }
-            self.force[k] = self.pair_force[k] + gravity * b.mass;
-            self.torque[k] = self.pair_torque[k];
-            if let Some(dtf) = dtf {
-                // Second half kick of velocity Verlet; LAMMPS kicks L, ω = L/I.
-                let tw = &mut self.twists[k];
-                tw.velocity += self.force[k] * (dtf / b.mass);
-                self.angmom[k] += dtf * self.torque[k];
-                tw.omega = self.angmom[k] / b.izz;
-            }
+            let (tw, am) = (&mut self.twists[k], &mut self.angmom[k]);
+            half_kick(b, f, t, tw, am, dtf);
+            half_kick(b, f, t, tw, am, dtf);
+            drift_rotate(
+                &mut self.poses[k],
+                tw,
+                &mut self.rotor[k],
+                &mut self.turns[k],
+                dt,
+                rotation,
+            );
         }
     }
 }
@@ -391,19 +524,22 @@ impl Motion<'_> {
                 continue;
             }
             let tw = &mut self.twists[k];
-            tw.velocity += self.force[k] * (dtf / b.mass);
-            self.poses[k].center += tw.velocity * dt;
-            // LAMMPS kicks the angular momentum L; ω = L/I.
-            self.angmom[k] += dtf * self.torque[k];
-            tw.omega = self.angmom[k] / b.izz;
-            let u_old = self.rotor[k];
-            let u = match rotation {
-                RotationRule::Richardson => richardson(u_old, tw.omega * dt * 0.5),
-                RotationRule::Linearized => linearized(u_old, tw.omega * dt),
-            };
-            self.rotor[k] = u;
-            self.poses[k].rot = rot_of_rotor(u);
-            self.turns[k] += half_turn_crossing(u_old, u);
+            half_kick(
+                b,
+                self.force[k],
+                self.torque[k],
+                tw,
+                &mut self.angmom[k],
+                dtf,
+            );
+            drift_rotate(
+                &mut self.poses[k],
+                tw,
+                &mut self.rotor[k],
+                &mut self.turns[k],
+                dt,
+                rotation,
+            );
         }
     }
 }
