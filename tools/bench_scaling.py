@@ -7,9 +7,10 @@ rapier-dem in the same run (kernel on 1 and 2 threads, the Rapier engine on 1 th
                                    [--scale 1.0] [--only NAME ...] [--no-lammps]
 
 Needs the bench scenes (`python3 tools/gen_bench_scenes.py --big`) and the LAMMPS venv
-(`.venv-lammps`, see tools/README.md). Steps per scene are chosen so that each kernel run lasts
-about a second (one-off costs such as the first Verlet build then weigh little) (`--scale` multiplies them). Each measurement is the best of `--repeat` runs
-(default 2), LAMMPS and rapier-dem interleaved, because this machine's speed drifts.
+(`.venv-lammps`, see tools/README.md). Steps per scene are chosen so that a kernel run lasts
+0.3-0.5 s (`--scale` multiplies them). Each measurement is the best of `--repeat` runs
+(default 5), LAMMPS and rapier-dem interleaved: this machine's speed drifts, and its quiet
+spells are short, so many short runs measure better than a few long ones.
 Writes the JSON results and prints a Markdown table; `tools/plot_scaling.py` draws the plot.
 """
 
@@ -29,16 +30,16 @@ import bench_vs_lammps as bvl  # noqa: E402
 # (scene, family, bodies label, steps at scale 1, rapier engine too)
 SCENES = [
     ("squares_32", "squares", 32, 10000, False),
-    ("squares_512", "squares", 512, 10000, False),
-    ("squares_8192", "squares", 8192, 1000, False),
-    ("pile_1000", "pile", 1000, 8000, True),
-    ("pile_10000", "pile", 10000, 800, True),
-    ("pile_100000", "pile", 100000, 80, False),
-    ("lattice_1024", "lattice", 1024, 2000, True),
-    ("lattice_10000", "lattice", 10000, 200, True),
-    ("lattice_100000", "lattice", 100000, 25, False),
-    ("hopper_2000", "hopper", 2000, 4000, True),
-    ("hopper_20000", "hopper", 20000, 300, True),
+    ("squares_512", "squares", 512, 4000, False),
+    ("squares_8192", "squares", 8192, 400, False),
+    ("pile_1000", "pile", 1000, 3000, True),
+    ("pile_10000", "pile", 10000, 300, True),
+    ("pile_100000", "pile", 100000, 30, False),
+    ("lattice_1024", "lattice", 1024, 800, True),
+    ("lattice_10000", "lattice", 10000, 80, True),
+    ("lattice_100000", "lattice", 100000, 12, False),
+    ("hopper_2000", "hopper", 2000, 1500, True),
+    ("hopper_20000", "hopper", 20000, 120, True),
 ]
 
 
@@ -66,7 +67,7 @@ def main():
     ap.add_argument("--bin", default=os.path.join(REPO, "target", "release", "rapier-dem"))
     ap.add_argument("--out", default=os.path.join(REPO, "docs", "bench", "results.json"))
     ap.add_argument("--scale", type=float, default=1.0)
-    ap.add_argument("--repeat", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--only", nargs="*")
     ap.add_argument("--no-lammps", action="store_true")
     a = ap.parse_args()
