@@ -243,7 +243,7 @@ impl Simulation {
     /// closing half kick, in the same pass as the loads.
     fn forces_and_loads(&mut self, kick_dt: Option<f64>) {
         self.forces(kick_dt);
-        self.compute_loads(kick_dt);
+        self.end_step(kick_dt, None);
     }
 
     /// Pair forces of the current state; with `kick_dt`, the work tallies of the step just
@@ -258,26 +258,33 @@ impl Simulation {
         }
     }
 
-    /// Total loads of the last forces; with `kick_dt`, the closing half kick in the same pass.
-    fn compute_loads(&mut self, kick_dt: Option<f64>) {
+    /// Total loads of the last forces; with `kick_dt`, the closing half kick in the same pass,
+    /// and with `open` also the next step's half kick, drift and rotation.
+    fn end_step(&mut self, kick_dt: Option<f64>, open: Option<RotationRule>) {
         let pool = self.field.pool();
         let f = self.field.forces();
-        let (twists, angmom): (&mut [Twist], &mut [f64]) = if kick_dt.is_some() {
-            (&mut self.twists, &mut self.angmom)
-        } else {
-            (&mut [], &mut [])
-        };
+        fn some<T>(on: bool, v: &mut [T]) -> &mut [T] {
+            if on {
+                v
+            } else {
+                &mut []
+            }
+        }
+        let (kick, moves) = (kick_dt.is_some(), kick_dt.is_some() && open.is_some());
         let g = self.gravity;
-        let block = Loads {
+        let block = Advance {
             inertia: &self.inertia,
             pair_force: &f.force,
             pair_torque: &f.torque,
             force: &mut self.force,
             torque: &mut self.torque,
-            twists,
-            angmom,
+            poses: some(moves, &mut self.poses),
+            twists: some(kick, &mut self.twists),
+            rotor: some(moves, &mut self.rotor),
+            turns: some(moves, &mut self.turns),
+            angmom: some(kick, &mut self.angmom),
         };
-        super::par::for_blocks(pool.as_deref(), block, &|_, b| b.run(g, kick_dt));
+        super::par::for_blocks(pool.as_deref(), block, &|_, b| b.run(g, kick_dt, open));
     }
 
     /// One velocity-Verlet step: half kick, drift, rotate, forces at (x(n+1), v(n+½)), half kick.
@@ -317,25 +324,11 @@ impl Simulation {
         self.forces(Some(dt));
         self.step += 1;
         for _ in 1..n {
-            let g = self.gravity;
-            let f = self.field.forces();
-            let block = Advance {
-                inertia: &self.inertia,
-                pair_force: &f.force,
-                pair_torque: &f.torque,
-                force: &mut self.force,
-                torque: &mut self.torque,
-                poses: &mut self.poses,
-                twists: &mut self.twists,
-                rotor: &mut self.rotor,
-                turns: &mut self.turns,
-                angmom: &mut self.angmom,
-            };
-            super::par::for_blocks(pool.as_deref(), block, &|_, b| b.run(g, dt, rotation));
+            self.end_step(Some(dt), Some(rotation));
             self.forces(Some(dt));
             self.step += 1;
         }
-        self.compute_loads(Some(dt));
+        self.end_step(Some(dt), None);
     }
 }
 
@@ -345,47 +338,6 @@ struct Inertia {
     mass: f64,
     izz: f64,
     fixed: bool,
-}
-
-/// Total loads of a block of bodies (pair forces plus gravity, zero on fixed bodies), and
-/// optionally the half kick with them (`twists`, `angmom` empty otherwise).
-struct Loads<'a> {
-    inertia: &'a [Inertia],
-    pair_force: &'a [Vector2<f64>],
-    pair_torque: &'a [f64],
-    force: &'a mut [Vector2<f64>],
-    torque: &'a mut [f64],
-    twists: &'a mut [Twist],
-    angmom: &'a mut [f64],
-}
-
-super::par::split_fields!(
-    Loads,
-    inertia,
-    [
-        inertia,
-        pair_force,
-        pair_torque,
-        force,
-        torque,
-        twists,
-        angmom
-    ]
-);
-
-impl Loads<'_> {
-    fn run(self, gravity: Vector2<f64>, kick_dt: Option<f64>) {
-        let dtf = kick_dt.map(|dt| 0.5 * dt);
-        for (k, b) in self.inertia.iter().enumerate() {
-            let (f, t) = total_load(b, self.pair_force[k], self.pair_torque[k], gravity);
-            self.force[k] = f;
-            self.torque[k] = t;
-            if let (Some(dtf), false) = (dtf, b.fixed) {
-                // Second half kick of velocity Verlet.
-                half_kick(b, f, t, &mut self.twists[k], &mut self.angmom[k], dtf);
-            }
-        }
-    }
 }
 
 /// Pair force plus gravity, and the pair torque; zero on a fixed body.
@@ -418,16 +370,21 @@ fn half_kick(
     tw.omega = *angmom / b.izz;
 }
 
-/// Drift by dt with the kicked velocity, and rotation by the kicked angular velocity.
+/// The first half of a step for one body: half kick, then drift by dt with the kicked
+/// velocity and rotation by the kicked angular velocity.
+#[allow(clippy::too_many_arguments)]
 #[inline]
-fn drift_rotate(
-    pose: &mut Pose,
-    tw: &Twist,
-    rotor: &mut Vector2<f64>,
-    turns: &mut i64,
+fn open_step(
+    b: &Inertia,
+    force: Vector2<f64>,
+    torque: f64,
+    tw: &mut Twist,
+    angmom: &mut f64,
+    (pose, rotor, turns): (&mut Pose, &mut Vector2<f64>, &mut i64),
     dt: f64,
     rotation: RotationRule,
 ) {
+    half_kick(b, force, torque, tw, angmom, 0.5 * dt);
     pose.center += tw.velocity * dt;
     let u_old = *rotor;
     let u = match rotation {
@@ -439,9 +396,11 @@ fn drift_rotate(
     *turns += half_turn_crossing(u_old, u);
 }
 
-/// The end of one step and the start of the next for a block of bodies, in one pass: the
-/// loads of the new forces, the closing half kick, then the next step's half kick, drift and
-/// rotation (each body's arithmetic exactly that of the two passes apart).
+/// The end of a step for a block of bodies, in one pass: the total loads of the new forces
+/// (pair forces plus gravity, zero on fixed bodies), optionally the closing half kick
+/// (`twists`, `angmom` empty otherwise), and optionally the next step's half kick, drift and
+/// rotation (`poses`, `rotor`, `turns` empty otherwise); each body's arithmetic is exactly
+/// that of separate passes.
 struct Advance<'a> {
     inertia: &'a [Inertia],
     pair_force: &'a [Vector2<f64>],
@@ -473,26 +432,23 @@ super::par::split_fields!(
 );
 
 impl Advance<'_> {
-    fn run(self, gravity: Vector2<f64>, dt: f64, rotation: RotationRule) {
-        let dtf = 0.5 * dt;
+    /// `kick_dt`: close the step with a half kick; `open`: then start the next one.
+    fn run(self, gravity: Vector2<f64>, kick_dt: Option<f64>, open: Option<RotationRule>) {
         for (k, b) in self.inertia.iter().enumerate() {
             let (f, t) = total_load(b, self.pair_force[k], self.pair_torque[k], gravity);
             self.force[k] = f;
             self.torque[k] = t;
-            if b.fixed {
+            let Some(dt) = kick_dt.filter(|_| !b.fixed) else {
                 continue;
-            }
+            };
+            let dtf = 0.5 * dt;
             let (tw, am) = (&mut self.twists[k], &mut self.angmom[k]);
+            // Second half kick of velocity Verlet.
             half_kick(b, f, t, tw, am, dtf);
-            half_kick(b, f, t, tw, am, dtf);
-            drift_rotate(
-                &mut self.poses[k],
-                tw,
-                &mut self.rotor[k],
-                &mut self.turns[k],
-                dt,
-                rotation,
-            );
+            if let Some(rotation) = open {
+                let motion = (&mut self.poses[k], &mut self.rotor[k], &mut self.turns[k]);
+                open_step(b, f, t, tw, am, motion, dt, rotation);
+            }
         }
     }
 }
@@ -518,25 +474,19 @@ super::par::split_fields!(
 impl Motion<'_> {
     /// First half of a step: half kick, drift, rotation.
     fn kick_drift_rotate(self, dt: f64, rotation: RotationRule) {
-        let dtf = 0.5 * dt;
         for (k, b) in self.inertia.iter().enumerate() {
             if b.fixed {
                 continue;
             }
-            let tw = &mut self.twists[k];
-            half_kick(
+            let motion = (&mut self.poses[k], &mut self.rotor[k], &mut self.turns[k]);
+            let (tw, am) = (&mut self.twists[k], &mut self.angmom[k]);
+            open_step(
                 b,
                 self.force[k],
                 self.torque[k],
                 tw,
-                &mut self.angmom[k],
-                dtf,
-            );
-            drift_rotate(
-                &mut self.poses[k],
-                tw,
-                &mut self.rotor[k],
-                &mut self.turns[k],
+                am,
+                motion,
                 dt,
                 rotation,
             );
