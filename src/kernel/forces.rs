@@ -122,9 +122,12 @@ pub enum Reorder {
 /// see [`Reorder`]); every input and output is by body index.
 ///
 /// On one thread each pair is added into the per-body sums as it is evaluated. On a pool
-/// (see [`Self::set_threads`]) pairs are evaluated in chunks into per-pair results, and each
-/// body then sums its pairs in the same pair order (a gather through an incidence list), so
-/// the sums are bitwise those of one thread.
+/// (see [`Self::set_threads`]) the pair list is cut into parts that own the bodies of their
+/// rows: a part adds its pairs straight into the bodies whose pairs it holds all of, and the
+/// few bodies on a cut sum their per-pair results in pair order afterwards; when too many
+/// bodies would sit on cuts (a scattered memory order), every body sums its pairs that way
+/// (a gather through an incidence list). Either way the sums are bitwise those of one
+/// thread.
 #[derive(Debug, Clone)]
 pub struct ForceField {
     /// Force law.
@@ -166,6 +169,7 @@ pub struct ForceField {
     pair_evaluations: u64,
     springs: HistoryStore,
     incidence: Incidence,
+    owner: OwnerSplit,
     results: Vec<PairResult>,
     work: Vec<PairWork>,
     chunks: Vec<Chunk>,
@@ -212,6 +216,99 @@ impl Incidence {
         fill.rotate_right(1);
         fill[0] = 0;
         self.start = fill;
+    }
+}
+
+/// The pair loop cut into contiguous runs of chunks ("parts", a few per thread, handed by
+/// rayon to whichever thread is free), rebuilt with the Verlet list. Part t also owns the
+/// bodies `body_start[t]..body_start[t + 1]`; a body whose pairs all lie in its owner's part
+/// is *interior*: that part adds its pairs straight into its sums, in pair order, as one
+/// thread would. The other bodies (on a cut, or touching far parts, such as walls) are
+/// *boundary* bodies: their pairs leave per-pair results, which are summed in pair order
+/// after the loop. Either way the sums are bitwise those of one thread.
+#[derive(Debug, Clone, Default)]
+struct OwnerSplit {
+    /// Verlet build and part count this was made for.
+    build: u64,
+    parts: usize,
+    /// Pair offsets of the parts (multiples of [`CHUNK`], then the pair count).
+    pair_start: Vec<usize>,
+    /// Body offsets of the parts.
+    body_start: Vec<usize>,
+    /// Per body: 1 for a boundary body.
+    boundary: Vec<u8>,
+    /// The boundary bodies, ascending, and their pairs in pair order (as in [`Incidence`]).
+    gather_bodies: Vec<u32>,
+    gather_start: Vec<u32>,
+    gather_entries: Vec<u32>,
+}
+
+impl OwnerSplit {
+    fn rebuild(&mut self, pairs: &[(u32, u32)], n: usize, parts: usize, build: u64) {
+        self.build = build;
+        self.parts = parts;
+        let nchunks = pairs.len().div_ceil(CHUNK);
+        self.pair_start.clear();
+        self.pair_start
+            .extend((0..=parts).map(|t| (nchunks * t / parts * CHUNK).min(pairs.len())));
+        // Pairs are sorted by their first body: each part starts at its first pair's row.
+        self.body_start.clear();
+        self.body_start.push(0);
+        for t in 1..parts {
+            let p = self.pair_start[t];
+            let b = pairs.get(p).map_or(n, |&(i, _)| i as usize);
+            let prev = self.body_start[t - 1];
+            self.body_start.push(b.max(prev));
+        }
+        self.body_start.push(n);
+        self.boundary.clear();
+        self.boundary.resize(n, 0);
+        for t in 0..parts {
+            let own = self.body_start[t]..self.body_start[t + 1];
+            for &(i, j) in &pairs[self.pair_start[t]..self.pair_start[t + 1]] {
+                for b in [i as usize, j as usize] {
+                    if !own.contains(&b) {
+                        self.boundary[b] = 1;
+                    }
+                }
+            }
+        }
+        self.gather_bodies.clear();
+        self.gather_bodies
+            .extend((0..n).filter(|&b| self.boundary[b] != 0).map(|b| b as u32));
+        // CSR over all bodies (interior ones have no entries), filled in pair order.
+        self.gather_start.clear();
+        self.gather_start.resize(n + 1, 0);
+        for &(i, j) in pairs {
+            for b in [i as usize, j as usize] {
+                if self.boundary[b] != 0 {
+                    self.gather_start[b + 1] += 1;
+                }
+            }
+        }
+        for k in 0..n {
+            self.gather_start[k + 1] += self.gather_start[k];
+        }
+        self.gather_entries.clear();
+        self.gather_entries.resize(self.gather_start[n] as usize, 0);
+        let mut fill = std::mem::take(&mut self.gather_start);
+        for (p, &(i, j)) in pairs.iter().enumerate() {
+            let p = (p as u32) << 1;
+            for (b, side) in [(i as usize, 0), (j as usize, 1)] {
+                if self.boundary[b] != 0 {
+                    self.gather_entries[fill[b] as usize] = p | side;
+                    fill[b] += 1;
+                }
+            }
+        }
+        fill.rotate_right(1);
+        fill[0] = 0;
+        self.gather_start = fill;
+    }
+
+    /// Whether the split pays: few enough boundary bodies to gather on one thread.
+    fn pays(&self, n: usize) -> bool {
+        self.gather_bodies.len() * 8 <= n
     }
 }
 
@@ -412,6 +509,9 @@ impl GatherBlock<'_> {
 /// to balance two threads on a few thousand bodies.
 const CHUNK: usize = 512;
 
+/// Parts of an [`OwnerSplit`] per thread.
+const PARTS_PER_THREAD: usize = 4;
+
 /// What one pair evaluation contributes (the work tallies only for the corrected law).
 #[derive(Debug, Clone, Copy, Default)]
 struct PairOut {
@@ -493,6 +593,7 @@ impl ForceField {
             neighbors: VerletList::new(skin),
             pair_evaluations: 0,
             incidence: Incidence::default(),
+            owner: OwnerSplit::default(),
             results: Vec::new(),
             work: Vec::new(),
             chunks: Vec::new(),
@@ -605,6 +706,12 @@ impl ForceField {
             + h(&self.sums.diss_torque)
             + self.neighbors.memory_bytes()
             + self.springs.memory_bytes()
+            + h(&self.owner.pair_start)
+            + h(&self.owner.body_start)
+            + h(&self.owner.boundary)
+            + h(&self.owner.gather_bodies)
+            + h(&self.owner.gather_start)
+            + h(&self.owner.gather_entries)
             + h(&self.incidence.start)
             + h(&self.incidence.entries)
             + h(&self.results)
@@ -760,7 +867,45 @@ impl ForceField {
         if self.chunks.len() < used {
             self.chunks.resize_with(used, Chunk::default);
         }
-        if parallel {
+        // A few parts per thread, so that rayon can balance them as the threads finish
+        // (measured on 2 threads: one part per thread loses that and is no faster than the
+        // gather; four per thread are 4-9 % faster than it).
+        let parts = PARTS_PER_THREAD * super::par::threads_of(pool);
+        let owned = parallel && nchunks >= 2 * parts && {
+            let build = self.neighbors.builds();
+            let o = &mut self.owner;
+            if o.build != build || o.parts != parts || o.boundary.len() != n {
+                o.rebuild(pairs, n, parts, build);
+            }
+            o.pays(n)
+        };
+        if owned {
+            self.results.resize(pairs.len(), PairResult::default());
+            self.work
+                .resize(if fraige { pairs.len() } else { 0 }, PairWork::default());
+            let split = &self.owner;
+            let part = OwnedPart {
+                first: 0,
+                parts,
+                pairs,
+                results: &mut self.results,
+                work: &mut self.work,
+                chunks: &mut self.chunks[..nchunks],
+                sums: GatherBlock {
+                    force: &mut f.force,
+                    torque: &mut f.torque,
+                    ja_force: &mut f.ja_force,
+                    ja_torque: &mut f.ja_torque,
+                    diss_force: &mut f.diss_force,
+                    diss_torque: &mut f.diss_torque,
+                },
+            };
+            super::par::in_pool(pool, || part.run(&ctx, split));
+            for c in &self.chunks[..nchunks] {
+                f.energy += c.energy;
+            }
+            split.gather(f, &self.results, &self.work);
+        } else if parallel {
             // Rebuilt with the Verlet list (a build changes the count).
             if self.incidence.build != self.neighbors.builds() {
                 self.incidence.rebuild(pairs, n, self.neighbors.builds());
@@ -950,6 +1095,194 @@ impl ForceField {
         scatter(&s.ja_torque, &mut f.ja_torque, b);
         scatter(&s.diss_force, &mut f.diss_force, b);
         scatter(&s.diss_torque, &mut f.diss_torque, b);
+    }
+}
+
+/// Parts `first..first + parts` of an [`OwnerSplit`]: their pairs, per-pair buffers and
+/// chunks, and the sums of the bodies they own.
+struct OwnedPart<'a> {
+    first: usize,
+    parts: usize,
+    pairs: &'a [(u32, u32)],
+    results: &'a mut [PairResult],
+    work: &'a mut [PairWork],
+    chunks: &'a mut [Chunk],
+    sums: GatherBlock<'a>,
+}
+
+impl OwnedPart<'_> {
+    /// Runs the parts, one per thread (halves in parallel).
+    fn run(self, ctx: &PairContext, split: &OwnerSplit) {
+        if self.parts == 1 {
+            self.run_one(ctx, split);
+            return;
+        }
+        #[cfg(feature = "parallel")]
+        {
+            let (a, b) = self.split(split);
+            rayon::join(|| a.run(ctx, split), || b.run(ctx, split));
+        }
+        #[cfg(not(feature = "parallel"))]
+        {
+            let (a, b) = self.split(split);
+            a.run(ctx, split);
+            b.run(ctx, split);
+        }
+    }
+
+    fn split(self, split: &OwnerSplit) -> (Self, Self) {
+        use super::par::{Cut, Split};
+        let mid = self.first + self.parts / 2;
+        let p0 = split.pair_start[self.first];
+        let pm = split.pair_start[mid] - p0;
+        let bm = split.body_start[mid] - split.body_start[self.first];
+        let (pa, pb) = self.pairs.cut_at(pm);
+        let (ra, rb) = self.results.cut_at(pm);
+        let (wa, wb) = self.work.cut_at(pm);
+        let (ca, cb) = self.chunks.cut_at(pm / CHUNK);
+        let (sa, sb) = self.sums.split(bm);
+        (
+            Self {
+                first: self.first,
+                parts: mid - self.first,
+                pairs: pa,
+                results: ra,
+                work: wa,
+                chunks: ca,
+                sums: sa,
+            },
+            Self {
+                first: mid,
+                parts: self.first + self.parts - mid,
+                pairs: pb,
+                results: rb,
+                work: wb,
+                chunks: cb,
+                sums: sb,
+            },
+        )
+    }
+
+    /// One part: zero its bodies' sums, evaluate its pairs in order, add them into interior
+    /// bodies, leave per-pair results where a boundary body takes part.
+    fn run_one(self, ctx: &PairContext, split: &OwnerSplit) {
+        let lo = split.body_start[self.first];
+        let s = self.sums;
+        s.force.fill(Vector2::zeros());
+        s.torque.fill(0.0);
+        s.ja_force.fill(Vector2::zeros());
+        s.ja_torque.fill(0.0);
+        s.diss_force.fill(Vector2::zeros());
+        s.diss_torque.fill(0.0);
+        let fraige = !s.ja_force.is_empty();
+        let boundary = &split.boundary;
+        let mut o = PairOut::default();
+        for ((pairs, chunk), (c, results)) in self
+            .pairs
+            .chunks(CHUNK)
+            .zip(self.chunks.iter_mut())
+            .zip(self.results.chunks_mut(CHUNK).enumerate())
+        {
+            chunk.contacts.clear();
+            chunk.springs.clear();
+            chunk.energy = 0.0;
+            for (k, &(a, b)) in pairs.iter().enumerate() {
+                let (a, b) = (a as usize, b as usize);
+                let ok = evaluate_one(ctx, a, b, chunk, &mut o);
+                if ok {
+                    chunk.energy += o.r.energy;
+                } else {
+                    o = PairOut::default();
+                }
+                let (edge_a, edge_b) = (boundary[a] != 0, boundary[b] != 0);
+                if ok {
+                    let (r, w) = (&o.r, &o.work);
+                    if !edge_a {
+                        let x = a - lo;
+                        s.force[x] += r.force_i;
+                        s.torque[x] += r.torque_i;
+                        if fraige {
+                            s.ja_force[x] += w.ja_force_i;
+                            s.ja_torque[x] += w.ja_torque_i;
+                            s.diss_force[x] += w.diss_force_i;
+                            s.diss_torque[x] += w.diss_torque_i;
+                        }
+                    }
+                    if !edge_b {
+                        let x = b - lo;
+                        s.force[x] += r.force_j;
+                        s.torque[x] += r.torque_j;
+                        if fraige {
+                            s.ja_force[x] -= w.ja_force_i;
+                            s.ja_torque[x] += w.ja_torque_j;
+                            s.diss_force[x] -= w.diss_force_i;
+                            s.diss_torque[x] += w.diss_torque_j;
+                        }
+                    }
+                }
+                if edge_a || edge_b {
+                    results[k] = o.r;
+                    if fraige {
+                        store_work(self.work, c * CHUNK + k, o.work);
+                    }
+                }
+            }
+        }
+    }
+}
+
+fn store_work(work: &mut [PairWork], k: usize, w: PairWork) {
+    if let Some(slot) = work.get_mut(k) {
+        *slot = w;
+    }
+}
+
+impl OwnerSplit {
+    /// The sums of the boundary bodies, each over its pairs in pair order.
+    fn gather(&self, f: &mut Forces, results: &[PairResult], work: &[PairWork]) {
+        let fraige = !work.is_empty();
+        for &b in &self.gather_bodies {
+            let b = b as usize;
+            let mine = &self.gather_entries
+                [self.gather_start[b] as usize..self.gather_start[b + 1] as usize];
+            let (mut fo, mut t) = (Vector2::zeros(), 0.0);
+            for &e in mine {
+                let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
+                let r = &results[p];
+                if is_j {
+                    fo += r.force_j;
+                    t += r.torque_j;
+                } else {
+                    fo += r.force_i;
+                    t += r.torque_i;
+                }
+            }
+            f.force[b] = fo;
+            f.torque[b] = t;
+            if fraige {
+                let (mut jf, mut jt) = (Vector2::zeros(), 0.0);
+                let (mut df, mut dt) = (Vector2::zeros(), 0.0);
+                for &e in mine {
+                    let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
+                    let w = &work[p];
+                    if is_j {
+                        jf -= w.ja_force_i;
+                        jt += w.ja_torque_j;
+                        df -= w.diss_force_i;
+                        dt += w.diss_torque_j;
+                    } else {
+                        jf += w.ja_force_i;
+                        jt += w.ja_torque_i;
+                        df += w.diss_force_i;
+                        dt += w.diss_torque_i;
+                    }
+                }
+                f.ja_force[b] = jf;
+                f.ja_torque[b] = jt;
+                f.diss_force[b] = df;
+                f.diss_torque[b] = dt;
+            }
+        }
     }
 }
 

@@ -62,6 +62,16 @@ fn split_run<S: Split>(first: usize, bundle: S, parts: usize, f: &(impl Fn(usize
     );
 }
 
+/// Threads of `pool` (1 without one).
+pub(crate) fn threads_of(pool: Option<&Pool>) -> usize {
+    #[cfg(feature = "parallel")]
+    if let Some(pool) = pool {
+        return pool.current_num_threads();
+    }
+    let _ = pool;
+    1
+}
+
 /// Cuts a per-body slice at `mid`; an empty slice (an unused output) stays empty on both sides.
 pub(crate) fn cut<T>(s: &mut [T], mid: usize) -> (&mut [T], &mut [T]) {
     if s.is_empty() {
