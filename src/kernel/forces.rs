@@ -31,6 +31,20 @@ pub struct Forces {
     pub diss_torque: Vec<f64>,
 }
 
+impl Forces {
+    /// Heap bytes held (the per-body arrays and the contact list).
+    fn heap_bytes(&self) -> usize {
+        use super::par::heap_bytes as h;
+        h(&self.force)
+            + h(&self.torque)
+            + h(&self.contacts)
+            + h(&self.ja_force)
+            + h(&self.ja_torque)
+            + h(&self.diss_force)
+            + h(&self.diss_torque)
+    }
+}
+
 /// Work of the non-conservative forces of the corrected law, integrated as LAMMPS does:
 /// w += ½·dt·(F(n) + F(n+1))·v(n+½) (torques with ω), so that KE + PE − w_ja − w_diss is
 /// conserved. Feed it every force evaluation after the first with the half-step velocities
@@ -306,6 +320,17 @@ impl OwnerSplit {
         self.gather_start = fill;
     }
 
+    /// Heap bytes held.
+    fn heap_bytes(&self) -> usize {
+        use super::par::heap_bytes as h;
+        h(&self.pair_start)
+            + h(&self.body_start)
+            + h(&self.boundary)
+            + h(&self.gather_bodies)
+            + h(&self.gather_start)
+            + h(&self.gather_entries)
+    }
+
     /// Whether the split pays: few enough boundary bodies to gather on one thread.
     fn pays(&self, n: usize) -> bool {
         self.gather_bodies.len() * 8 <= n
@@ -460,49 +485,67 @@ impl GatherBlock<'_> {
         results: &[PairResult],
         work: &[PairWork],
     ) {
-        let fraige = !work.is_empty();
-        for k in 0..self.force.len() {
+        let mut s = self;
+        for k in 0..s.force.len() {
             let b = first + k;
             let mine = &entries[start[b] as usize..start[b + 1] as usize];
-            let (mut f, mut t) = (Vector2::zeros(), 0.0);
-            for &e in mine {
-                let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
-                let r = &results[p];
-                if is_j {
-                    f += r.force_j;
-                    t += r.torque_j;
-                } else {
-                    f += r.force_i;
-                    t += r.torque_i;
-                }
-            }
-            self.force[k] = f;
-            self.torque[k] = t;
-            if fraige {
-                let (mut jf, mut jt) = (Vector2::zeros(), 0.0);
-                let (mut df, mut dt) = (Vector2::zeros(), 0.0);
-                for &e in mine {
-                    let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
-                    let w = &work[p];
-                    if is_j {
-                        jf -= w.ja_force_i;
-                        jt += w.ja_torque_j;
-                        df -= w.diss_force_i;
-                        dt += w.diss_torque_j;
-                    } else {
-                        jf += w.ja_force_i;
-                        jt += w.ja_torque_i;
-                        df += w.diss_force_i;
-                        dt += w.diss_torque_i;
-                    }
-                }
-                self.ja_force[k] = jf;
-                self.ja_torque[k] = jt;
-                self.diss_force[k] = df;
-                self.diss_torque[k] = dt;
+            s.set(k, sum_entries(mine, results, work));
+        }
+    }
+
+    /// Stores the sums of body `k` of the block (the tallies only where they are kept).
+    #[inline]
+    fn set(&mut self, k: usize, (forces, torques): ([Vector2<f64>; 3], [f64; 3])) {
+        self.force[k] = forces[0];
+        self.torque[k] = torques[0];
+        if !self.ja_force.is_empty() {
+            self.ja_force[k] = forces[1];
+            self.ja_torque[k] = torques[1];
+            self.diss_force[k] = forces[2];
+            self.diss_torque[k] = torques[2];
+        }
+    }
+}
+
+/// One body's sums over its pair entries (pair index << 1 | 1 where the body is the pair's
+/// j), in entry order: force and torque, then (with `work`, the corrected law) the j_a and
+/// the dissipation tallies, as `[sum, ja, diss]`.
+#[inline]
+fn sum_entries(
+    mine: &[u32],
+    results: &[PairResult],
+    work: &[PairWork],
+) -> ([Vector2<f64>; 3], [f64; 3]) {
+    let (mut f, mut t) = ([Vector2::zeros(); 3], [0.0; 3]);
+    for &e in mine {
+        let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
+        let r = &results[p];
+        if is_j {
+            f[0] += r.force_j;
+            t[0] += r.torque_j;
+        } else {
+            f[0] += r.force_i;
+            t[0] += r.torque_i;
+        }
+    }
+    if !work.is_empty() {
+        for &e in mine {
+            let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
+            let w = &work[p];
+            if is_j {
+                f[1] -= w.ja_force_i;
+                t[1] += w.ja_torque_j;
+                f[2] -= w.diss_force_i;
+                t[2] += w.diss_torque_j;
+            } else {
+                f[1] += w.ja_force_i;
+                t[1] += w.ja_torque_i;
+                f[2] += w.diss_force_i;
+                t[2] += w.diss_torque_i;
             }
         }
     }
+    (f, t)
 }
 
 /// Pairs per work unit of the pair loop: large enough to amortise scheduling, small enough
@@ -698,33 +741,17 @@ impl ForceField {
             + h(&self.body_of)
             + h(&self.slot_of)
             + h(&self.slot_twists)
-            + h(&self.sums.force)
-            + h(&self.sums.torque)
-            + h(&self.sums.ja_force)
-            + h(&self.sums.ja_torque)
-            + h(&self.sums.diss_force)
-            + h(&self.sums.diss_torque)
+            + self.sums.heap_bytes()
             + self.neighbors.memory_bytes()
             + self.springs.memory_bytes()
-            + h(&self.owner.pair_start)
-            + h(&self.owner.body_start)
-            + h(&self.owner.boundary)
-            + h(&self.owner.gather_bodies)
-            + h(&self.owner.gather_start)
-            + h(&self.owner.gather_entries)
+            + self.owner.heap_bytes()
             + h(&self.incidence.start)
             + h(&self.incidence.entries)
             + h(&self.results)
             + h(&self.work)
             + h(&self.chunks)
             + chunks
-            + h(&f.force)
-            + h(&f.torque)
-            + h(&f.contacts)
-            + h(&f.ja_force)
-            + h(&f.ja_torque)
-            + h(&f.diss_force)
-            + h(&f.diss_torque)
+            + f.heap_bytes()
     }
 
     /// Number of threads of the pair loop.
@@ -1240,48 +1267,19 @@ fn store_work(work: &mut [PairWork], k: usize, w: PairWork) {
 impl OwnerSplit {
     /// The sums of the boundary bodies, each over its pairs in pair order.
     fn gather(&self, f: &mut Forces, results: &[PairResult], work: &[PairWork]) {
-        let fraige = !work.is_empty();
+        let mut sums = GatherBlock {
+            force: &mut f.force,
+            torque: &mut f.torque,
+            ja_force: &mut f.ja_force,
+            ja_torque: &mut f.ja_torque,
+            diss_force: &mut f.diss_force,
+            diss_torque: &mut f.diss_torque,
+        };
         for &b in &self.gather_bodies {
             let b = b as usize;
             let mine = &self.gather_entries
                 [self.gather_start[b] as usize..self.gather_start[b + 1] as usize];
-            let (mut fo, mut t) = (Vector2::zeros(), 0.0);
-            for &e in mine {
-                let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
-                let r = &results[p];
-                if is_j {
-                    fo += r.force_j;
-                    t += r.torque_j;
-                } else {
-                    fo += r.force_i;
-                    t += r.torque_i;
-                }
-            }
-            f.force[b] = fo;
-            f.torque[b] = t;
-            if fraige {
-                let (mut jf, mut jt) = (Vector2::zeros(), 0.0);
-                let (mut df, mut dt) = (Vector2::zeros(), 0.0);
-                for &e in mine {
-                    let (p, is_j) = ((e >> 1) as usize, e & 1 == 1);
-                    let w = &work[p];
-                    if is_j {
-                        jf -= w.ja_force_i;
-                        jt += w.ja_torque_j;
-                        df -= w.diss_force_i;
-                        dt += w.diss_torque_j;
-                    } else {
-                        jf += w.ja_force_i;
-                        jt += w.ja_torque_i;
-                        df += w.diss_force_i;
-                        dt += w.diss_torque_i;
-                    }
-                }
-                f.ja_force[b] = jf;
-                f.ja_torque[b] = jt;
-                f.diss_force[b] = df;
-                f.diss_torque[b] = dt;
-            }
+            sums.set(b, sum_entries(mine, results, work));
         }
     }
 }
