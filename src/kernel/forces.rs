@@ -460,7 +460,7 @@ impl TransformBlock<'_> {
 }
 
 /// Per-body sums of a block of bodies, gathered from the per-pair results.
-struct GatherBlock<'a> {
+struct BodySums<'a> {
     force: &'a mut [Vector2<f64>],
     torque: &'a mut [f64],
     ja_force: &'a mut [Vector2<f64>],
@@ -470,12 +470,12 @@ struct GatherBlock<'a> {
 }
 
 super::par::split_fields!(
-    GatherBlock,
+    BodySums,
     force,
     [force, torque, ja_force, ja_torque, diss_force, diss_torque]
 );
 
-impl GatherBlock<'_> {
+impl BodySums<'_> {
     /// `first`: the block's first body; `start`: the incidence offsets of all bodies.
     fn run(
         self,
@@ -490,6 +490,33 @@ impl GatherBlock<'_> {
             let b = first + k;
             let mine = &entries[start[b] as usize..start[b + 1] as usize];
             s.set(k, sum_entries(mine, results, work));
+        }
+    }
+
+    /// Adds one side of a pair's contribution into body `x` of the block: the pair's i side
+    /// if `on_i`, else its j side (the tallies only where they are kept).
+    #[inline]
+    fn add(&mut self, x: usize, on_i: bool, o: &PairOut) {
+        let (r, w) = (&o.r, &o.work);
+        let fraige = !self.ja_force.is_empty();
+        if on_i {
+            self.force[x] += r.force_i;
+            self.torque[x] += r.torque_i;
+            if fraige {
+                self.ja_force[x] += w.ja_force_i;
+                self.ja_torque[x] += w.ja_torque_i;
+                self.diss_force[x] += w.diss_force_i;
+                self.diss_torque[x] += w.diss_torque_i;
+            }
+        } else {
+            self.force[x] += r.force_j;
+            self.torque[x] += r.torque_j;
+            if fraige {
+                self.ja_force[x] -= w.ja_force_i;
+                self.ja_torque[x] += w.ja_torque_j;
+                self.diss_force[x] -= w.diss_force_i;
+                self.diss_torque[x] += w.diss_torque_j;
+            }
         }
     }
 
@@ -918,7 +945,7 @@ impl ForceField {
                 results: &mut self.results,
                 work: &mut self.work,
                 chunks: &mut self.chunks[..nchunks],
-                sums: GatherBlock {
+                sums: BodySums {
                     force: &mut f.force,
                     torque: &mut f.torque,
                     ja_force: &mut f.ja_force,
@@ -954,7 +981,7 @@ impl ForceField {
             for c in &self.chunks[..nchunks] {
                 f.energy += c.energy;
             }
-            let block = GatherBlock {
+            let block = BodySums {
                 force: &mut f.force,
                 torque: &mut f.torque,
                 ja_force: &mut f.ja_force,
@@ -974,12 +1001,21 @@ impl ForceField {
             chunk.contacts.clear();
             chunk.springs.clear();
             let mut o = PairOut::default();
+            let mut sums = BodySums {
+                force: &mut f.force,
+                torque: &mut f.torque,
+                ja_force: &mut f.ja_force,
+                ja_torque: &mut f.ja_torque,
+                diss_force: &mut f.diss_force,
+                diss_torque: &mut f.diss_torque,
+            };
             for part in pairs.chunks(CHUNK) {
                 let mut energy = 0.0;
                 for &(i, j) in part {
                     let (i, j) = (i as usize, j as usize);
                     if evaluate_one(&ctx, i, j, chunk, &mut o) {
-                        add_pair(f, i, j, &o, fraige);
+                        sums.add(i, true, &o);
+                        sums.add(j, false, &o);
                         energy += o.r.energy;
                     }
                 }
@@ -1134,7 +1170,7 @@ struct OwnedPart<'a> {
     results: &'a mut [PairResult],
     work: &'a mut [PairWork],
     chunks: &'a mut [Chunk],
-    sums: GatherBlock<'a>,
+    sums: BodySums<'a>,
 }
 
 impl OwnedPart<'_> {
@@ -1194,7 +1230,7 @@ impl OwnedPart<'_> {
     /// bodies, leave per-pair results where a boundary body takes part.
     fn run_one(self, ctx: &PairContext, split: &OwnerSplit) {
         let lo = split.body_start[self.first];
-        let s = self.sums;
+        let mut s = self.sums;
         s.force.fill(Vector2::zeros());
         s.torque.fill(0.0);
         s.ja_force.fill(Vector2::zeros());
@@ -1223,28 +1259,11 @@ impl OwnedPart<'_> {
                 }
                 let (edge_a, edge_b) = (boundary[a] != 0, boundary[b] != 0);
                 if ok {
-                    let (r, w) = (&o.r, &o.work);
                     if !edge_a {
-                        let x = a - lo;
-                        s.force[x] += r.force_i;
-                        s.torque[x] += r.torque_i;
-                        if fraige {
-                            s.ja_force[x] += w.ja_force_i;
-                            s.ja_torque[x] += w.ja_torque_i;
-                            s.diss_force[x] += w.diss_force_i;
-                            s.diss_torque[x] += w.diss_torque_i;
-                        }
+                        s.add(a - lo, true, &o);
                     }
                     if !edge_b {
-                        let x = b - lo;
-                        s.force[x] += r.force_j;
-                        s.torque[x] += r.torque_j;
-                        if fraige {
-                            s.ja_force[x] -= w.ja_force_i;
-                            s.ja_torque[x] += w.ja_torque_j;
-                            s.diss_force[x] -= w.diss_force_i;
-                            s.diss_torque[x] += w.diss_torque_j;
-                        }
+                        s.add(b - lo, false, &o);
                     }
                 }
                 if edge_a || edge_b {
@@ -1267,7 +1286,7 @@ fn store_work(work: &mut [PairWork], k: usize, w: PairWork) {
 impl OwnerSplit {
     /// The sums of the boundary bodies, each over its pairs in pair order.
     fn gather(&self, f: &mut Forces, results: &[PairResult], work: &[PairWork]) {
-        let mut sums = GatherBlock {
+        let mut sums = BodySums {
             force: &mut f.force,
             torque: &mut f.torque,
             ja_force: &mut f.ja_force,
@@ -1281,26 +1300,6 @@ impl OwnerSplit {
                 [self.gather_start[b] as usize..self.gather_start[b + 1] as usize];
             sums.set(b, sum_entries(mine, results, work));
         }
-    }
-}
-
-/// Adds one pair's contribution into the per-body sums (the sequential reduction).
-#[inline]
-fn add_pair(f: &mut Forces, i: usize, j: usize, o: &PairOut, fraige: bool) {
-    let (r, w) = (&o.r, &o.work);
-    f.force[i] += r.force_i;
-    f.torque[i] += r.torque_i;
-    f.force[j] += r.force_j;
-    f.torque[j] += r.torque_j;
-    if fraige {
-        f.ja_force[i] += w.ja_force_i;
-        f.ja_force[j] -= w.ja_force_i;
-        f.ja_torque[i] += w.ja_torque_i;
-        f.ja_torque[j] += w.ja_torque_j;
-        f.diss_force[i] += w.diss_force_i;
-        f.diss_force[j] -= w.diss_force_i;
-        f.diss_torque[i] += w.diss_torque_i;
-        f.diss_torque[j] += w.diss_torque_j;
     }
 }
 
