@@ -32,6 +32,18 @@ pub struct Forces {
 }
 
 impl Forces {
+    /// The per-body sums as one bundle of slices.
+    fn sums(&mut self) -> BodySums<'_> {
+        BodySums {
+            force: &mut self.force,
+            torque: &mut self.torque,
+            ja_force: &mut self.ja_force,
+            ja_torque: &mut self.ja_torque,
+            diss_force: &mut self.diss_force,
+            diss_torque: &mut self.diss_torque,
+        }
+    }
+
     /// Heap bytes held (the per-body arrays and the contact list).
     fn heap_bytes(&self) -> usize {
         use super::par::heap_bytes as h;
@@ -945,14 +957,7 @@ impl ForceField {
                 results: &mut self.results,
                 work: &mut self.work,
                 chunks: &mut self.chunks[..nchunks],
-                sums: BodySums {
-                    force: &mut f.force,
-                    torque: &mut f.torque,
-                    ja_force: &mut f.ja_force,
-                    ja_torque: &mut f.ja_torque,
-                    diss_force: &mut f.diss_force,
-                    diss_torque: &mut f.diss_torque,
-                },
+                sums: f.sums(),
             };
             super::par::in_pool(pool, || part.run(&ctx, split));
             for c in &self.chunks[..nchunks] {
@@ -981,14 +986,7 @@ impl ForceField {
             for c in &self.chunks[..nchunks] {
                 f.energy += c.energy;
             }
-            let block = BodySums {
-                force: &mut f.force,
-                torque: &mut f.torque,
-                ja_force: &mut f.ja_force,
-                ja_torque: &mut f.ja_torque,
-                diss_force: &mut f.diss_force,
-                diss_torque: &mut f.diss_torque,
-            };
+            let block = f.sums();
             let (start, entries) = (&self.incidence.start, &self.incidence.entries);
             let (results, work) = (&self.results, &self.work);
             super::par::for_blocks(pool, block, &|first, b| {
@@ -1001,14 +999,8 @@ impl ForceField {
             chunk.contacts.clear();
             chunk.springs.clear();
             let mut o = PairOut::default();
-            let mut sums = BodySums {
-                force: &mut f.force,
-                torque: &mut f.torque,
-                ja_force: &mut f.ja_force,
-                ja_torque: &mut f.ja_torque,
-                diss_force: &mut f.diss_force,
-                diss_torque: &mut f.diss_torque,
-            };
+            let mut total = f.energy;
+            let mut sums = f.sums();
             for part in pairs.chunks(CHUNK) {
                 let mut energy = 0.0;
                 for &(i, j) in part {
@@ -1019,8 +1011,9 @@ impl ForceField {
                         energy += o.r.energy;
                     }
                 }
-                f.energy += energy;
+                total += energy;
             }
+            f.energy = total;
         }
         let used = &self.chunks[..used];
         if self.record_contacts {
@@ -1286,14 +1279,7 @@ fn store_work(work: &mut [PairWork], k: usize, w: PairWork) {
 impl OwnerSplit {
     /// The sums of the boundary bodies, each over its pairs in pair order.
     fn gather(&self, f: &mut Forces, results: &[PairResult], work: &[PairWork]) {
-        let mut sums = BodySums {
-            force: &mut f.force,
-            torque: &mut f.torque,
-            ja_force: &mut f.ja_force,
-            ja_torque: &mut f.ja_torque,
-            diss_force: &mut f.diss_force,
-            diss_torque: &mut f.diss_torque,
-        };
+        let mut sums = f.sums();
         for &b in &self.gather_bodies {
             let b = b as usize;
             let mine = &self.gather_entries
