@@ -218,31 +218,47 @@ struct Incidence {
 impl Incidence {
     fn rebuild(&mut self, pairs: &[(u32, u32)], n: usize, build: u64) {
         self.build = build;
-        self.start.clear();
-        self.start.resize(n + 1, 0);
-        for &(i, j) in pairs {
-            self.start[i as usize + 1] += 1;
-            self.start[j as usize + 1] += 1;
-        }
-        for k in 0..n {
-            self.start[k + 1] += self.start[k];
-        }
-        self.entries.clear();
-        self.entries.resize(2 * pairs.len(), 0);
-        // Filling in pair order keeps each body's entries in pair order.
-        let mut fill = std::mem::take(&mut self.start);
-        for (p, &(i, j)) in pairs.iter().enumerate() {
-            let p = (p as u32) << 1;
-            self.entries[fill[i as usize] as usize] = p;
-            fill[i as usize] += 1;
-            self.entries[fill[j as usize] as usize] = p | 1;
-            fill[j as usize] += 1;
-        }
-        // `fill[k]` now holds the end of body k = the start of body k + 1.
-        fill.rotate_right(1);
-        fill[0] = 0;
-        self.start = fill;
+        pair_entries(pairs, n, |_| true, &mut self.start, &mut self.entries);
     }
+}
+
+/// For each body that `keep`s, its pairs in pair order (pair index << 1 | 1 where the body
+/// is the pair's j), as offsets `start` (n + 1, by body) into `entries`; the other bodies get
+/// none. Both buffers are reused.
+fn pair_entries(
+    pairs: &[(u32, u32)],
+    n: usize,
+    keep: impl Fn(usize) -> bool,
+    start: &mut Vec<u32>,
+    entries: &mut Vec<u32>,
+) {
+    start.clear();
+    start.resize(n + 1, 0);
+    for &(i, j) in pairs {
+        for b in [i as usize, j as usize] {
+            if keep(b) {
+                start[b + 1] += 1;
+            }
+        }
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    entries.clear();
+    entries.resize(start[n] as usize, 0);
+    // Filling in pair order keeps each body's entries in pair order; `start[b]` serves as
+    // body b's fill cursor and ends at the start of body b + 1.
+    for (p, &(i, j)) in pairs.iter().enumerate() {
+        let p = (p as u32) << 1;
+        for (b, side) in [(i as usize, 0), (j as usize, 1)] {
+            if keep(b) {
+                entries[start[b] as usize] = p | side;
+                start[b] += 1;
+            }
+        }
+    }
+    start.rotate_right(1);
+    start[0] = 0;
 }
 
 /// The pair loop cut into contiguous runs of chunks ("parts", a few per thread, handed by
@@ -302,34 +318,15 @@ impl OwnerSplit {
         self.gather_bodies.clear();
         self.gather_bodies
             .extend((0..n).filter(|&b| self.boundary[b] != 0).map(|b| b as u32));
-        // CSR over all bodies (interior ones have no entries), filled in pair order.
-        self.gather_start.clear();
-        self.gather_start.resize(n + 1, 0);
-        for &(i, j) in pairs {
-            for b in [i as usize, j as usize] {
-                if self.boundary[b] != 0 {
-                    self.gather_start[b + 1] += 1;
-                }
-            }
-        }
-        for k in 0..n {
-            self.gather_start[k + 1] += self.gather_start[k];
-        }
-        self.gather_entries.clear();
-        self.gather_entries.resize(self.gather_start[n] as usize, 0);
-        let mut fill = std::mem::take(&mut self.gather_start);
-        for (p, &(i, j)) in pairs.iter().enumerate() {
-            let p = (p as u32) << 1;
-            for (b, side) in [(i as usize, 0), (j as usize, 1)] {
-                if self.boundary[b] != 0 {
-                    self.gather_entries[fill[b] as usize] = p | side;
-                    fill[b] += 1;
-                }
-            }
-        }
-        fill.rotate_right(1);
-        fill[0] = 0;
-        self.gather_start = fill;
+        // Interior bodies get no entries.
+        let boundary = &self.boundary;
+        pair_entries(
+            pairs,
+            n,
+            |b| boundary[b] != 0,
+            &mut self.gather_start,
+            &mut self.gather_entries,
+        );
     }
 
     /// Heap bytes held.
@@ -471,7 +468,9 @@ impl TransformBlock<'_> {
     }
 }
 
-/// Per-body sums of a block of bodies, gathered from the per-pair results.
+/// Per-body sums of a block of bodies (pair forces and torques, and the corrected law's
+/// tallies, empty for the 2025 law): added into pair by pair, or gathered from per-pair
+/// results.
 struct BodySums<'a> {
     force: &'a mut [Vector2<f64>],
     torque: &'a mut [f64],
@@ -488,8 +487,9 @@ super::par::split_fields!(
 );
 
 impl BodySums<'_> {
-    /// `first`: the block's first body; `start`: the incidence offsets of all bodies.
-    fn run(
+    /// Every body of the block sums its pairs' results in pair order; `first`: the block's
+    /// first body, `start`: the incidence offsets of all bodies.
+    fn gather(
         self,
         first: usize,
         start: &[u32],
@@ -945,10 +945,14 @@ impl ForceField {
             }
             o.pays(n)
         };
-        if owned {
+        if parallel {
+            // Every entry read is overwritten by its pair first, so the buffers are only
+            // resized.
             self.results.resize(pairs.len(), PairResult::default());
             self.work
                 .resize(if fraige { pairs.len() } else { 0 }, PairWork::default());
+        }
+        if owned {
             let split = &self.owner;
             let part = OwnedPart {
                 first: 0,
@@ -969,10 +973,6 @@ impl ForceField {
             if self.incidence.build != self.neighbors.builds() {
                 self.incidence.rebuild(pairs, n, self.neighbors.builds());
             }
-            // Every entry is overwritten by its pair, so the buffers are only resized.
-            self.results.resize(pairs.len(), PairResult::default());
-            self.work
-                .resize(if fraige { pairs.len() } else { 0 }, PairWork::default());
             evaluate_parallel(
                 pool,
                 &ctx,
@@ -990,7 +990,7 @@ impl ForceField {
             let (start, entries) = (&self.incidence.start, &self.incidence.entries);
             let (results, work) = (&self.results, &self.work);
             super::par::for_blocks(pool, block, &|first, b| {
-                b.run(first, start, entries, results, work)
+                b.gather(first, start, entries, results, work)
             });
         } else {
             // One pass on this thread, each pair added into the bodies as it is evaluated.
@@ -1167,23 +1167,14 @@ struct OwnedPart<'a> {
 }
 
 impl OwnedPart<'_> {
-    /// Runs the parts, one per thread (halves in parallel).
+    /// Runs the parts, halving them with rayon's `join` so that a free thread takes the next.
     fn run(self, ctx: &PairContext, split: &OwnerSplit) {
         if self.parts == 1 {
             self.run_one(ctx, split);
             return;
         }
-        #[cfg(feature = "parallel")]
-        {
-            let (a, b) = self.split(split);
-            rayon::join(|| a.run(ctx, split), || b.run(ctx, split));
-        }
-        #[cfg(not(feature = "parallel"))]
-        {
-            let (a, b) = self.split(split);
-            a.run(ctx, split);
-            b.run(ctx, split);
-        }
+        let (a, b) = self.split(split);
+        super::par::join(|| a.run(ctx, split), || b.run(ctx, split));
     }
 
     fn split(self, split: &OwnerSplit) -> (Self, Self) {
@@ -1230,7 +1221,6 @@ impl OwnedPart<'_> {
         s.ja_torque.fill(0.0);
         s.diss_force.fill(Vector2::zeros());
         s.diss_torque.fill(0.0);
-        let fraige = !s.ja_force.is_empty();
         let boundary = &split.boundary;
         let mut o = PairOut::default();
         for ((pairs, chunk), (c, results)) in self
@@ -1261,18 +1251,13 @@ impl OwnedPart<'_> {
                 }
                 if edge_a || edge_b {
                     results[k] = o.r;
-                    if fraige {
-                        store_work(self.work, c * CHUNK + k, o.work);
+                    // Work slices only exist for the corrected law.
+                    if let Some(w) = self.work.get_mut(c * CHUNK + k) {
+                        *w = o.work;
                     }
                 }
             }
         }
-    }
-}
-
-fn store_work(work: &mut [PairWork], k: usize, w: PairWork) {
-    if let Some(slot) = work.get_mut(k) {
-        *slot = w;
     }
 }
 

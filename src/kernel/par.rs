@@ -56,10 +56,22 @@ fn split_run<S: Split>(first: usize, bundle: S, parts: usize, f: &(impl Fn(usize
     let mid = n / 2;
     let (a, b) = bundle.split(mid);
     let (pa, pb) = (parts / 2, parts - parts / 2);
-    rayon::join(
+    join(
         || split_run(first, a, pa, f),
         || split_run(first + mid, b, pb, f),
     );
+}
+
+/// `a` and `b`, in parallel on the current pool with the `parallel` feature (rayon's
+/// `join`), one after the other without it.
+pub(crate) fn join(a: impl FnOnce() + Send, b: impl FnOnce() + Send) {
+    #[cfg(feature = "parallel")]
+    rayon::join(a, b);
+    #[cfg(not(feature = "parallel"))]
+    {
+        a();
+        b();
+    }
 }
 
 /// Threads of `pool` (1 without one).
