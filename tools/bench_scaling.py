@@ -11,7 +11,7 @@ Needs the bench scenes (`python3 tools/gen_bench_scenes.py --big`) and the LAMMP
 0.3-0.5 s (`--scale` multiplies them). Each measurement is the best of `--repeat` runs
 (default 5), LAMMPS and rapier-dem interleaved: this machine's speed drifts, and its quiet
 spells are short, so many short runs measure better than a few long ones.
-Writes the JSON results and prints a Markdown table; `tools/plot_scaling.py` draws the plot.
+Writes the JSON results and prints the Markdown table of `tools/bench_table.py`; `tools/plot_scaling.py` draws the plot.
 """
 
 import argparse
@@ -25,6 +25,7 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
+import bench_table  # noqa: E402
 import bench_vs_lammps as bvl  # noqa: E402
 
 # (scene, family, bodies label, steps at scale 1, rapier engine too)
@@ -106,20 +107,7 @@ def main():
     meta = {"machine": machine(), "binary": a.bin, "repeat": a.repeat}
     with open(a.out, "w") as f:
         json.dump({"meta": meta, "rows": rows}, f, indent=1)
-    print("| scene | bodies | steps | LAMMPS | kernel 1 thread | ratio | kernel 2 threads | 2/1 | rapier engine | ratio | rapier, Rapier's rotation | ratio | rapier 2 threads | ratio | bytes/body |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for r in rows:
-        lam = r.get("lammps", {}).get("rate")
-        k1, k2 = r["k1"]["rate"], r["k2"]["rate"]
-        rap = r.get("rapier", {}).get("rate")
-        rot = r.get("rapier_rot", {}).get("rate")
-        rap2 = r.get("rapier2", {}).get("rate")
-        f = lambda x: "%.2e" % x if x else "–"  # noqa: E731
-        ratio = lambda x: "%.2f" % (x / lam) if (x and lam) else "–"  # noqa: E731
-        print("| `%s` | %d | %d | %s | %s | %s | %s | %.2f | %s | %s | %s | %s | %s | %s | %s |" % (
-            r["scene"], r["bodies"], r["steps"], f(lam), f(k1), ratio(k1), f(k2), k2 / k1,
-            f(rap), ratio(rap), f(rot), ratio(rot), f(rap2), ratio(rap2),
-            r["k1"].get("bytes_per_body", "–")))
+    bench_table.print_table([rows])
 
 
 def machine():

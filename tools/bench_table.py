@@ -35,8 +35,13 @@ def ratio_cell(values, bold=False):
 def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__)
-    runs = [{r["scene"]: r for r in json.load(open(p))["rows"]} for p in sys.argv[1:]]
-    ref = json.load(open(sys.argv[1]))["rows"]
+    print_table([json.load(open(p))["rows"] for p in sys.argv[1:]])
+
+
+def print_table(all_rows):
+    """Prints the Markdown table; all_rows[0] is the reference run's rows, the rest other runs."""
+    runs = [{r["scene"]: r for r in rows} for rows in all_rows]
+    ref = all_rows[0]
     print("| scene | bodies | LAMMPS | kernel, 1 thread | vs LAMMPS | kernel, 2 threads | 2 vs 1 "
           "| Rapier engine | vs LAMMPS | Rapier's rotation | vs LAMMPS | Rapier engine, 2 threads "
           "| vs LAMMPS | state B/body |")

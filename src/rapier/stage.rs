@@ -906,7 +906,8 @@ impl DemStage {
         if !(params.dt.is_finite() && params.dt > 0.0) {
             return Err(DemError::BadTimeStep(to64(params.dt)));
         }
-        // On a DEM pool, the whole step runs on it (see `SceneWorld::step_timed`).
+        // On a DEM pool, the whole step runs on it, the other workers polling through
+        // Rapier's serial step (see `SceneWorld::steps_timed`).
         let pool = self.field.as_ref().and_then(|f| f.pool());
         crate::kernel::par::in_pool_awake(pool.as_deref(), || {
             self.prepare_step(bodies, gravity)?;
@@ -1215,8 +1216,9 @@ impl SceneWorld {
             one(self)?;
             done = 1;
         }
-        // On a DEM pool, the steps run on it: the force stage's parallel loops then start
-        // without a cross-thread wake-up, and no idle worker spins against Rapier.
+        // On a DEM pool, the steps run on it and its other workers keep polling through
+        // Rapier's serial step, so the force stage's parallel loops find them awake (a
+        // sleeping vCPU is slow to wake).
         let pool = self.stage.field.as_ref().and_then(|f| f.pool());
         crate::kernel::par::in_pool_awake(pool.as_deref(), || {
             for _ in done..n {
