@@ -4,8 +4,8 @@
 //! `cargo bench --bench kernel`
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use rapier_dem::app::scene::Scene;
 use rapier_dem::kernel::{Model, Pose, Twist};
-use rapier_dem::scene::Scene;
 
 fn scene(name: &str) -> Scene {
     let path = format!("{}/benches/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));

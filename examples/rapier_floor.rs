@@ -13,9 +13,9 @@ use std::error::Error;
 use std::time::Instant;
 
 use rapier2d_f64::prelude::Vector;
-use rapier_dem::rapier::f64::SceneWorld;
+use rapier_dem::app::rapier_f64::SceneWorld;
+use rapier_dem::app::scene::Scene;
 use rapier_dem::rapier::DemSettings;
-use rapier_dem::scene::Scene;
 
 /// What is written into every body between two steps.
 #[derive(Clone, Copy, Debug)]

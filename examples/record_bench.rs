@@ -11,8 +11,8 @@ use std::time::Instant;
 
 use rapier_dem::kernel::{RotationRule, Simulation};
 use rapier_dem::record::rerun::Recorder;
-use rapier_dem::record::SceneInfo;
-use rapier_dem::scene::Scene;
+
+use rapier_dem::app::scene::Scene;
 
 fn simulation(scene: &Scene, dt: f64, contacts: bool) -> Simulation {
     let mut field = scene.force_field(scene.default_skin());
@@ -47,7 +47,7 @@ fn run(
     let mut sim = simulation(scene, dt, every > 0);
     let start = Instant::now();
     let mut rec = if every > 0 {
-        let info = SceneInfo::from_scene(scene, dt, "record_bench");
+        let info = rapier_dem::app::record::scene_info(scene, dt, "record_bench");
         let mut r = Recorder::create(path, "rapier-dem-bench", &info)?;
         r.log_simulation(&sim)?;
         Some(r)

@@ -5,8 +5,8 @@
 //! 0.36.3); without the `rerun` feature the example just runs and prints the energies.
 //! An optional argument overrides the output path.
 
+use rapier_dem::app::scene::Scene;
 use rapier_dem::kernel::Simulation;
-use rapier_dem::scene::Scene;
 
 /// The scene, built in code as a scene-file JSON document (see `scene-format.md`).
 fn scene() -> Result<Scene, Box<dyn std::error::Error>> {
@@ -65,7 +65,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let out = std::env::args()
             .nth(1)
             .unwrap_or_else(|| "recordings/record_kernel.rrd".into());
-        let info = rapier_dem::record::SceneInfo::from_scene(
+        let info = rapier_dem::app::record::scene_info(
             &scene,
             spec.dt,
             "record_kernel: 32 rounded squares in a box",

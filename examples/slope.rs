@@ -7,8 +7,8 @@
 //! `recordings/slope.rrd`; without the `rerun` feature it just runs and prints the pile's mean
 //! down-slope speed and the conserved energy KE + PE + PE_gravity − w_ja − w_diss.
 
+use rapier_dem::app::scene::Scene;
 use rapier_dem::kernel::{RotationRule, Simulation};
-use rapier_dem::scene::Scene;
 
 fn scene(history: bool) -> Result<Scene, Box<dyn std::error::Error>> {
     let mu: f64 = 0.5;
@@ -84,7 +84,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         } else {
             "slope: the same pile without friction history (creeps)"
         };
-        let info = rapier_dem::record::SceneInfo::from_scene(&scene, spec.dt, title);
+        let info = rapier_dem::app::record::scene_info(&scene, spec.dt, title);
         rapier_dem::record::rerun::Recorder::create(out, "rapier-dem", &info)?
     };
 

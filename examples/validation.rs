@@ -4,8 +4,10 @@
 //!
 //! `cargo run --release --example validation && python3 tools/plot_validation.py`
 
-use rapier_dem::validation::{self, Slider};
+#[path = "../tests/common/validation.rs"]
+mod validation;
 use serde_json::json;
+use validation::Slider;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let disks: Vec<_> = [1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 50.0, 80.0]

@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use rapier_dem::cli;
+use rapier_dem::app::{cli, export, run::Engine};
 
 #[derive(Parser)]
 #[command(
@@ -28,12 +28,12 @@ enum EngineArg {
     RapierF32,
 }
 
-impl From<EngineArg> for cli::Engine {
+impl From<EngineArg> for Engine {
     fn from(e: EngineArg) -> Self {
         match e {
-            EngineArg::Kernel => cli::Engine::Kernel,
-            EngineArg::Rapier => cli::Engine::Rapier,
-            EngineArg::RapierF32 => cli::Engine::RapierF32,
+            EngineArg::Kernel => Engine::Kernel,
+            EngineArg::Rapier => Engine::Rapier,
+            EngineArg::RapierF32 => Engine::RapierF32,
         }
     }
 }
@@ -127,7 +127,7 @@ fn main() -> ExitCode {
             matches!(rotation, RotationArg::Rapier),
         ),
         Command::ExportLammps { scene, dir, steps } => {
-            rapier_dem::export::export_lammps(&scene, &dir, steps).map_err(cli::CliError::from)
+            export::export_lammps(&scene, &dir, steps).map_err(cli::CliError::from)
         }
         #[cfg(feature = "rerun")]
         Command::Record {

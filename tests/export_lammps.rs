@@ -235,7 +235,7 @@ fn mixed_scene_equals_the_python_exporter() {
 #[test]
 fn default_polygon_izz_is_the_scene_izz() {
     let path = Path::new(REPO).join("benches/scenes/pile_1000.json");
-    let scene = rapier_dem::scene::Scene::from_path(&path).unwrap();
+    let scene = rapier_dem::app::scene::Scene::from_path(&path).unwrap();
     let d = temp_dir("pile");
     let (rd, ri) = rust_export(&path, &d.join("rust"), Some(50));
     let (pd, pi) = python_export(&path, &d.join("python"), 50);

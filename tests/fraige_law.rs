@@ -8,7 +8,9 @@ use nalgebra::Vector2;
 use rapier_dem::kernel::{
     Body, BodyState, CoeffTable, ForceField, Model, PairCoeff, PairStyle, Pose, Twist,
 };
-use rapier_dem::validation::{self, Slider};
+#[path = "common/validation.rs"]
+mod validation;
+use validation::Slider;
 
 fn style(c_n: f64, c_t: f64, mu: f64, cutoff: f64) -> PairStyle {
     PairStyle {

@@ -8,7 +8,7 @@
 mod common;
 
 use common::{compare_forces, compare_runs, read_fixture, scene_of};
-use rapier_dem::cli::{forces_of, run_kernel, ForcesOutput, RunOutput};
+use rapier_dem::app::run::{forces_of, run_kernel, ForcesOutput, RunOutput};
 use rapier_dem::kernel::RotationRule;
 use serde_json::Value;
 

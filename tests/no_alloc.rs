@@ -5,8 +5,8 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use rapier_dem::app::scene::Scene;
 use rapier_dem::kernel::{Model, Reorder, RotationRule, Simulation};
-use rapier_dem::scene::Scene;
 
 struct Counting;
 

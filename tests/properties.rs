@@ -5,7 +5,7 @@ mod common;
 
 use common::Rng;
 use nalgebra::Vector2;
-use rapier_dem::cli::forces_of;
+use rapier_dem::app::run::forces_of;
 use rapier_dem::kernel::{
     Body, BodyState, CoeffTable, ForceField, Model, PairCoeff, PairStyle, Pose, RotationRule,
     RoundedPolygon, Simulation, Twist,
@@ -223,7 +223,7 @@ fn json_forces_match_the_field() {
     let text = r#"{"model":"lammps-2025","params":{"c_n":1,"c_t":0.5,"mu":0.2,"delta_ua":1,"cutoff":0.1,"k_n":100,"k_na":2},
       "bodies":[{"center":[0,0],"vertices":[[-1,-1],[1,-1],[1,1],[-1,1]],"rounded_radius":0.1,"mass":1},
                 {"center":[2.15,0.3],"theta":0.3,"vertices":[[-1,-1],[1,-1],[1,1],[-1,1]],"rounded_radius":0.1,"mass":1}]}"#;
-    let scene = rapier_dem::scene::Scene::from_json(text, "inline").unwrap();
+    let scene = rapier_dem::app::scene::Scene::from_json(text, "inline").unwrap();
     let out = forces_of(&scene);
     let (f, e) = evaluate(
         &scene.bodies,

@@ -2,12 +2,12 @@
 //! interaction with ordinary Rapier bodies, joints.
 #![cfg(all(feature = "f64", feature = "f32"))]
 
-use rapier_dem::cli::{run_kernel, RunOutput};
+use rapier_dem::app::run::{run_kernel, RunOutput};
+use rapier_dem::app::scene::{RunSpec, Scene};
 use rapier_dem::kernel::{
     Body, CoeffTable, ForceField, PairCoeff, PairStyle, Pose, RotationRule, RoundedPolygon, Twist,
 };
 use rapier_dem::rapier::{DemError, DemRotation, DemSettings};
-use rapier_dem::scene::{RunSpec, Scene};
 use serde_json::{json, Value};
 
 struct Rng(u64);
@@ -127,9 +127,9 @@ fn rapier_run(scene: &Value, rotation: DemRotation, f32: bool) -> RunOutput {
     };
     let s = scene_of(scene);
     if f32 {
-        rapier_dem::rapier::f32::run_scene_with(&s, spec_of(scene), settings).unwrap()
+        rapier_dem::app::rapier_f32::run_scene_with(&s, spec_of(scene), settings).unwrap()
     } else {
-        rapier_dem::rapier::f64::run_scene_with(&s, spec_of(scene), settings).unwrap()
+        rapier_dem::app::rapier_f64::run_scene_with(&s, spec_of(scene), settings).unwrap()
     }
 }
 
@@ -237,7 +237,7 @@ fn lammps_trajectory_fixtures() {
         let scene = Scene::from_json(&v["scene"].to_string(), &name).unwrap();
         let expected: RunOutput = serde_json::from_value(v["expected"].clone()).unwrap();
         let spec = scene.run_spec(&name).unwrap();
-        let got = rapier_dem::rapier::f64::run_scene(&scene, spec).unwrap();
+        let got = rapier_dem::app::rapier_f64::run_scene(&scene, spec).unwrap();
         let dev = max_dev(&expected, &got, false);
         eprintln!("{name}: rapier vs LAMMPS {dev:e}");
         assert!(dev < 2e-4, "{name}: deviation {dev}");
@@ -336,7 +336,7 @@ fn forces_equal_kernel_on_random_states() {
     let scene_v = dense_scene(6, 5, 7, -1.0, 0);
     let scene = scene_of(&scene_v);
     let mut w =
-        rapier_dem::rapier::f64::SceneWorld::new(&scene, 1e-3, DemSettings::default()).unwrap();
+        rapier_dem::app::rapier_f64::SceneWorld::new(&scene, 1e-3, DemSettings::default()).unwrap();
     let mut rng = Rng(99);
     for round in 0..5 {
         for _ in 0..(37 * round) {
@@ -420,7 +420,7 @@ fn candidate_pairs_cover_brute_force_every_step() {
         dem_group: None,
         ..Default::default()
     };
-    let mut w = rapier_dem::rapier::f64::SceneWorld::new(&scene, 1e-3, settings).unwrap();
+    let mut w = rapier_dem::app::rapier_f64::SceneWorld::new(&scene, 1e-3, settings).unwrap();
     // Rapier's AABB margins: prediction/2 per collider; cover cutoff + a step of motion.
     w.params.normalized_prediction_distance = scene.style.cutoff + 0.05;
     let reach: Vec<f64> = scene
@@ -468,7 +468,7 @@ fn dem_group_keeps_grain_pairs_out_of_rapier() {
             dem_group,
             ..Default::default()
         };
-        let mut w = rapier_dem::rapier::f64::SceneWorld::new(&scene, 1e-3, settings).unwrap();
+        let mut w = rapier_dem::app::rapier_f64::SceneWorld::new(&scene, 1e-3, settings).unwrap();
         let mut seen = 0;
         for _ in 0..50 {
             w.step().unwrap();
@@ -510,7 +510,7 @@ fn spinning_grains_count_their_turns_under_both_rotation_rules() {
             rotation,
             ..Default::default()
         };
-        let mut w = rapier_dem::rapier::f64::SceneWorld::new(&scene, 1e-3, settings).unwrap();
+        let mut w = rapier_dem::app::rapier_f64::SceneWorld::new(&scene, 1e-3, settings).unwrap();
         for _ in 0..3000 {
             w.step().unwrap();
         }
@@ -912,7 +912,7 @@ fn threads_do_not_change_the_rapier_engine() {
             threads,
             ..DemSettings::default()
         };
-        rapier_dem::rapier::f64::run_scene_with(&scene_of(&scene), spec_of(&scene), settings)
+        rapier_dem::app::rapier_f64::run_scene_with(&scene_of(&scene), spec_of(&scene), settings)
             .unwrap()
     };
     let one = run(1);

@@ -4,16 +4,17 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-use rapier_dem::cli::{run_kernel, RunOutput};
+use rapier_dem::app::record::{record_scene, scene_info, RecordRun};
+use rapier_dem::app::run::{run_kernel, RunOutput};
+use rapier_dem::app::scene::Scene;
 use rapier_dem::kernel::{BodyState, RotationRule};
 use rapier_dem::record::rerun::{
-    read_recording, record_scene, RecordError, RecordRun, Recorder, RecordingContents,
-    ENTITY_CENTERS, ENTITY_CONTACT_FORCES, ENTITY_DISKS, ENTITY_KE_ROT, ENTITY_KE_TRANS,
-    ENTITY_NUM_CONTACTS, ENTITY_OUTLINES, ENTITY_PE, ENTITY_TOTAL, ENTITY_VELOCITIES, ENTITY_WALLS,
-    ENTITY_WORK_DISS, ENTITY_WORK_JA,
+    read_recording, RecordError, Recorder, RecordingContents, ENTITY_CENTERS,
+    ENTITY_CONTACT_FORCES, ENTITY_DISKS, ENTITY_KE_ROT, ENTITY_KE_TRANS, ENTITY_NUM_CONTACTS,
+    ENTITY_OUTLINES, ENTITY_PE, ENTITY_TOTAL, ENTITY_VELOCITIES, ENTITY_WALLS, ENTITY_WORK_DISS,
+    ENTITY_WORK_JA,
 };
 use rapier_dem::record::{Frame, SceneInfo};
-use rapier_dem::scene::Scene;
 
 fn tmp(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("record-{}-{name}", std::process::id()))
@@ -175,9 +176,9 @@ fn kernel_recording_reads_back_equal() {
 
 #[cfg(any(feature = "f64", feature = "f32"))]
 fn rapier_case(
-    engine: rapier_dem::cli::Engine,
+    engine: rapier_dem::app::run::Engine,
     name: &str,
-    expected: impl Fn(&Scene, rapier_dem::scene::RunSpec) -> RunOutput,
+    expected: impl Fn(&Scene, rapier_dem::app::scene::RunSpec) -> RunOutput,
 ) {
     let scene = scene();
     let spec = scene.run_spec("test").unwrap();
@@ -195,25 +196,27 @@ fn rapier_case(
 #[cfg(feature = "f64")]
 #[test]
 fn rapier_recording_reads_back_equal() {
-    rapier_case(rapier_dem::cli::Engine::Rapier, "rapier.rrd", |s, spec| {
-        rapier_dem::rapier::f64::run_scene(s, spec).expect("rapier run")
-    });
+    rapier_case(
+        rapier_dem::app::run::Engine::Rapier,
+        "rapier.rrd",
+        |s, spec| rapier_dem::app::rapier_f64::run_scene(s, spec).expect("rapier run"),
+    );
 }
 
 #[cfg(feature = "f32")]
 #[test]
 fn rapier_f32_recording_reads_back_equal() {
     rapier_case(
-        rapier_dem::cli::Engine::RapierF32,
+        rapier_dem::app::run::Engine::RapierF32,
         "rapier-f32.rrd",
-        |s, spec| rapier_dem::rapier::f32::run_scene(s, spec).expect("rapier-f32 run"),
+        |s, spec| rapier_dem::app::rapier_f32::run_scene(s, spec).expect("rapier-f32 run"),
     );
 }
 
 #[test]
 fn recorder_api_logs_plain_frames() {
     let scene = scene();
-    let info = SceneInfo::from_scene(&scene, 0.001, "plain frames");
+    let info = scene_info(&scene, 0.001, "plain frames");
     let out = tmp("plain.rrd");
     let mut rec = Recorder::create(&out, "rapier-dem-test", &info).unwrap();
     let mut states: Vec<BodyState> = scene.states.clone();

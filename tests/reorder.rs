@@ -5,7 +5,7 @@ mod common;
 
 use common::{read_fixture, scene_of, Rng};
 use nalgebra::Vector2;
-use rapier_dem::cli::ForcesOutput;
+use rapier_dem::app::run::ForcesOutput;
 use rapier_dem::kernel::{
     Body, BodyState, CoeffTable, ForceField, Forces, FrictionHistory, Model, PairStyle, Pose,
     Reorder, RotationRule, Simulation, Twist,

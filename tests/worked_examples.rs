@@ -1,8 +1,8 @@
 //! The worked examples E1–E6 of the design note, with the numbers the LAMMPS 2025 binary gave
 //! (quoted in the note). The same cases, re-run through the oracle, live in the fixtures.
 
-use rapier_dem::cli::forces_of;
-use rapier_dem::scene::Scene;
+use rapier_dem::app::run::forces_of;
+use rapier_dem::app::scene::Scene;
 
 const SQUARE: &str = "[[-1,-1],[1,-1],[1,1],[-1,1]]";
 

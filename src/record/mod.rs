@@ -87,11 +87,6 @@ impl SceneInfo {
         info
     }
 
-    /// Scene information of a validated scene, with a Markdown description of its parameters.
-    pub fn from_scene(scene: &crate::scene::Scene, dt: f64, title: &str) -> Self {
-        Self::from_bodies(&scene.bodies, dt, describe_scene(scene, dt, title))
-    }
-
     /// Number of bodies.
     pub fn len(&self) -> usize {
         self.shapes.len()
@@ -101,37 +96,6 @@ impl SceneInfo {
     pub fn is_empty(&self) -> bool {
         self.shapes.is_empty()
     }
-}
-
-/// A Markdown description of a scene's parameters (the text document of a recording).
-pub fn describe_scene(scene: &crate::scene::Scene, dt: f64, title: &str) -> String {
-    use std::fmt::Write as _;
-    let s = &scene.style;
-    let c = scene.coeffs.get(1, 1);
-    let fixed = scene.bodies.iter().filter(|b| b.fixed).count();
-    let disks = scene.bodies.iter().filter(|b| b.shape.is_disk()).count();
-    let mut text = String::new();
-    let _ = writeln!(text, "# {title}\n");
-    let _ = writeln!(text, "| parameter | value |\n|---|---|");
-    let _ = writeln!(text, "| model | `{}` |", scene.model.name());
-    let _ = writeln!(
-        text,
-        "| bodies | {} ({} fixed, {} disks) |",
-        scene.bodies.len(),
-        fixed,
-        disks
-    );
-    let _ = writeln!(text, "| body types | {} |", scene.coeffs.num_types());
-    let _ = writeln!(text, "| dt | {dt} |");
-    let _ = writeln!(
-        text,
-        "| gravity | ({}, {}) |",
-        scene.gravity.x, scene.gravity.y
-    );
-    let _ = writeln!(text, "| c_n, c_t, mu | {}, {}, {} |", s.c_n, s.c_t, s.mu);
-    let _ = writeln!(text, "| delta_ua, cutoff | {}, {} |", s.delta_ua, s.cutoff);
-    let _ = writeln!(text, "| k_n, k_na (types 1-1) | {}, {} |", c.k_n, c.k_na);
-    text
 }
 
 /// Owned, reusable storage for one [`Frame`]: fill it from a kernel [`Simulation`](crate::kernel::Simulation) (or any

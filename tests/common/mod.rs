@@ -4,9 +4,9 @@
 use std::path::PathBuf;
 
 use nalgebra::Vector2;
-use rapier_dem::cli::{ForcesOutput, RunOutput};
+use rapier_dem::app::run::{ForcesOutput, RunOutput};
+use rapier_dem::app::scene::Scene;
 use rapier_dem::kernel::RoundedPolygon;
-use rapier_dem::scene::Scene;
 use serde_json::Value;
 
 /// Root of the LAMMPS 2025 fixtures.

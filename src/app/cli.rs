@@ -1,20 +1,8 @@
 //! The verbs of the command-line tool, as library functions returning their JSON output.
 
-use serde::Serialize;
-
-use crate::kernel::{Model, RotationRule, Simulation};
-use crate::scene::{Scene, SceneError};
-
-/// Which integrator a run uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Engine {
-    /// The standalone kernel integrator.
-    Kernel,
-    /// Rapier, f64.
-    Rapier,
-    /// Rapier, f32.
-    RapierF32,
-}
+use super::run::{forces_of, run_kernel, Engine};
+use super::scene::{Scene, SceneError};
+use crate::kernel::RotationRule;
 
 /// An error of a CLI verb.
 #[derive(Debug, thiserror::Error)]
@@ -30,72 +18,11 @@ pub enum CliError {
     NonFinite(String),
     /// `export-lammps` failed.
     #[error(transparent)]
-    Export(#[from] crate::export::ExportError),
+    Export(#[from] crate::app::export::ExportError),
     /// Recording failed (feature `rerun`).
     #[cfg(feature = "rerun")]
     #[error(transparent)]
     Record(#[from] crate::record::rerun::RecordError),
-}
-
-/// Forces output of one body.
-#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq)]
-pub struct BodyForce {
-    /// Force x.
-    pub fx: f64,
-    /// Force y.
-    pub fy: f64,
-    /// Torque z.
-    pub tz: f64,
-}
-
-/// Output of `forces`.
-#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
-pub struct ForcesOutput {
-    /// Total pair energy.
-    pub pe: f64,
-    /// Per body, input order.
-    pub bodies: Vec<BodyForce>,
-}
-
-/// One body of a snapshot.
-#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq)]
-pub struct BodySnapshot {
-    /// Centre.
-    pub center: [f64; 2],
-    /// Continuous angle.
-    pub theta: f64,
-    /// Synchronised velocity.
-    pub velocity: [f64; 2],
-    /// Angular velocity.
-    pub omega: f64,
-}
-
-/// One snapshot of `run`.
-#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
-pub struct Snapshot {
-    /// Step number.
-    pub step: u64,
-    /// step · dt.
-    pub time: f64,
-    /// Pair energy.
-    pub pe: f64,
-    /// Kinetic energy of the non-fixed bodies.
-    pub ke: f64,
-    /// Work of the j_a excess (corrected law only; absent for `lammps-2025`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub w_ja: Option<f64>,
-    /// Work of damping and friction (corrected law only).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub w_diss: Option<f64>,
-    /// Bodies, input order.
-    pub bodies: Vec<BodySnapshot>,
-}
-
-/// Output of `run`.
-#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
-pub struct RunOutput {
-    /// Snapshots: step 0, every `snapshot_every`, and the last step.
-    pub snapshots: Vec<Snapshot>,
 }
 
 fn check_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(), CliError> {
@@ -108,38 +35,6 @@ fn check_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(),
     }
 }
 
-/// Kernel forces of a scene as given.
-pub fn forces_of(scene: &Scene) -> ForcesOutput {
-    let mut field = scene.force_field(0.0);
-    let poses: Vec<_> = scene
-        .states
-        .iter()
-        .map(|s| crate::kernel::Pose::at(s.center))
-        .collect();
-    let twists: Vec<_> = scene
-        .states
-        .iter()
-        .map(|s| crate::kernel::Twist {
-            velocity: s.velocity,
-            omega: s.omega,
-        })
-        .collect();
-    let f = field.compute(&poses, &twists);
-    ForcesOutput {
-        pe: f.energy,
-        bodies: f
-            .force
-            .iter()
-            .zip(&f.torque)
-            .map(|(f, &t)| BodyForce {
-                fx: f.x,
-                fy: f.y,
-                tz: t,
-            })
-            .collect(),
-    }
-}
-
 /// `rapier-dem forces SCENE.json`.
 pub fn forces(path: &str) -> Result<String, CliError> {
     let scene = Scene::from_path(path)?;
@@ -149,50 +44,6 @@ pub fn forces(path: &str) -> Result<String, CliError> {
         std::iter::once(out.pe).chain(out.bodies.iter().flat_map(|b| [b.fx, b.fy, b.tz])),
     )?;
     Ok(serde_json::to_string(&out).expect("plain data serialises"))
-}
-
-/// A snapshot of a kernel simulation.
-pub fn snapshot(sim: &Simulation) -> Snapshot {
-    Snapshot {
-        step: sim.step_count(),
-        time: sim.time(),
-        pe: sim.pair_energy(),
-        ke: sim.kinetic_energy(),
-        w_ja: (sim.field.model == Model::Fraige).then(|| sim.work_ja()),
-        w_diss: (sim.field.model == Model::Fraige).then(|| sim.work_diss()),
-        bodies: sim
-            .states()
-            .iter()
-            .map(|s| BodySnapshot {
-                center: [s.center.x, s.center.y],
-                theta: s.theta,
-                velocity: [s.velocity.x, s.velocity.y],
-                omega: s.omega,
-            })
-            .collect(),
-    }
-}
-
-/// Runs a kernel simulation and collects the snapshots of the `run` contract.
-pub fn run_kernel(
-    scene: &Scene,
-    steps: u64,
-    dt: f64,
-    every: u64,
-    rotation: RotationRule,
-) -> RunOutput {
-    let mut sim = scene.simulation(dt, rotation);
-    let mut snapshots = vec![snapshot(&sim)];
-    let every = every.max(1);
-    let mut n = 0;
-    while n < steps {
-        // Up to the next snapshot (every `every` steps, and the last step).
-        let stretch = (every - n % every).min(steps - n);
-        sim.steps(stretch);
-        n += stretch;
-        snapshots.push(snapshot(&sim));
-    }
-    RunOutput { snapshots }
 }
 
 /// `rapier-dem run SCENE.json --engine ...`.
@@ -209,7 +60,7 @@ pub fn run(path: &str, engine: Engine) -> Result<String, CliError> {
         ),
         #[cfg(feature = "f64")]
         Engine::Rapier => {
-            crate::rapier::f64::run_scene(&scene, spec).map_err(|e| SceneError::Invalid {
+            crate::app::rapier_f64::run_scene(&scene, spec).map_err(|e| SceneError::Invalid {
                 file: path.to_string(),
                 path: "bodies".into(),
                 message: e.to_string(),
@@ -223,7 +74,7 @@ pub fn run(path: &str, engine: Engine) -> Result<String, CliError> {
         }
         #[cfg(feature = "f32")]
         Engine::RapierF32 => {
-            crate::rapier::f32::run_scene(&scene, spec).map_err(|e| SceneError::Invalid {
+            crate::app::rapier_f32::run_scene(&scene, spec).map_err(|e| SceneError::Invalid {
                 file: path.to_string(),
                 path: "bodies".into(),
                 message: e.to_string(),
@@ -266,17 +117,17 @@ pub fn record(
     out: &str,
     every: Option<u64>,
 ) -> Result<String, CliError> {
-    use crate::record::rerun::{record_scene_file, RecordError, RecordRun};
+    use super::record::{record_scene, RecordRun};
+    let scene = Scene::from_path(path)?;
+    let spec = scene.run_spec(path)?;
     let run = RecordRun {
         engine,
         every,
+        title: format!("rapier-dem scene `{path}`"),
         ..RecordRun::new(out)
     };
-    match record_scene_file(path, &run) {
-        Ok(summary) => Ok(serde_json::to_string(&summary).expect("plain data serialises")),
-        Err(RecordError::Scene(e)) => Err(CliError::Scene(e)),
-        Err(e) => Err(CliError::Record(e)),
-    }
+    let summary = record_scene(&scene, spec, &run)?;
+    Ok(serde_json::to_string(&summary).expect("plain data serialises"))
 }
 
 /// Peak resident memory of this process in bytes (Linux `VmHWM`), if known.
@@ -301,7 +152,7 @@ pub fn bench(
     let scene = Scene::from_path(path)?;
     let spec = scene.run_spec(path).or_else(|e| match steps {
         // `--steps` stands in for the scene's run keys; dt falls back to 1e-3.
-        Some(s) => Ok(crate::scene::RunSpec {
+        Some(s) => Ok(crate::app::scene::RunSpec {
             steps: s,
             dt: scene_dt(&scene).unwrap_or(1e-3),
             snapshot_every: s.max(1),
@@ -331,7 +182,7 @@ pub fn bench(
                 },
                 ..Default::default()
             };
-            let mut world = crate::rapier::$precision::SceneWorld::new(&scene, spec.dt, settings)
+            let mut world = crate::app::$precision::SceneWorld::new(&scene, spec.dt, settings)
                 .map_err(|e| rapier_error(path, e))?;
             let t0 = Instant::now();
             let (parts, evals) = world
@@ -358,11 +209,11 @@ pub fn bench(
         }
         #[cfg(feature = "f64")]
         Engine::Rapier => {
-            bench_rapier!(f64)
+            bench_rapier!(rapier_f64)
         }
         #[cfg(feature = "f32")]
         Engine::RapierF32 => {
-            bench_rapier!(f32)
+            bench_rapier!(rapier_f32)
         }
         #[allow(unreachable_patterns)]
         _ => {

@@ -18,9 +18,9 @@ use std::cell::Cell;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use crate::app::scene::{Scene, SceneError};
 use crate::kernel::body::rotate_vertex;
 use crate::kernel::Model;
-use crate::scene::{Scene, SceneError};
 
 /// Default time step when the scene has no `dt` (as `bench` and the Python exporter).
 pub const DEFAULT_DT: f64 = 1e-3;

@@ -3,13 +3,14 @@
 //! Each function sets up a two-body case with the kernel, runs it and returns the measured
 //! numbers with their closed-form predictions and a sampled time series, so that the tests
 //! (`tests/fraige_law.rs`) assert them and `examples/validation.rs` plots them.
+#![allow(dead_code)]
 
 use std::f64::consts::PI;
 
 use nalgebra::Vector2;
 use serde::Serialize;
 
-use crate::kernel::{
+use rapier_dem::kernel::{
     Body, BodyState, CoeffTable, ForceField, FrictionHistory, Model, PairCoeff, PairStyle,
     RotationRule, RoundedPolygon, Simulation,
 };
@@ -62,7 +63,7 @@ fn head_on(x: f64, v: f64) -> Vec<BodyState> {
 }
 
 /// A unit-mass body of `shape`.
-fn unit_body(shape: Result<RoundedPolygon, crate::kernel::ShapeError>) -> Body {
+fn unit_body(shape: Result<RoundedPolygon, rapier_dem::kernel::ShapeError>) -> Body {
     Body::new(shape.expect("valid shape"), 1.0).expect("valid body")
 }
 

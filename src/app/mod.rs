@@ -1,0 +1,16 @@
+//! The application (feature `cli`): scene files, the runners that turn a scene into a kernel or
+//! Rapier run and its snapshots, LAMMPS export, and the verbs of the command-line tool. Nothing
+//! below this layer (kernel, plugin, recorder) depends on it.
+
+pub mod cli;
+pub mod export;
+#[cfg(feature = "rerun")]
+pub mod record;
+pub mod run;
+pub mod scene;
+
+#[cfg(feature = "f64")]
+pub mod rapier_f64;
+
+#[cfg(feature = "f32")]
+pub mod rapier_f32;

@@ -1,0 +1,155 @@
+//! Runners: a scene's forces, and its run through the kernel integrator, as the plain output
+//! structs of the `forces` and `run` verbs (`Engine`, `Snapshot`, `RunOutput`).
+
+use serde::Serialize;
+
+use super::scene::Scene;
+use crate::kernel::{Model, RotationRule, Simulation};
+
+/// Which integrator a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Engine {
+    /// The standalone kernel integrator.
+    Kernel,
+    /// Rapier, f64.
+    Rapier,
+    /// Rapier, f32.
+    RapierF32,
+}
+
+/// Forces output of one body.
+#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq)]
+pub struct BodyForce {
+    /// Force x.
+    pub fx: f64,
+    /// Force y.
+    pub fy: f64,
+    /// Torque z.
+    pub tz: f64,
+}
+
+/// Output of `forces`.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct ForcesOutput {
+    /// Total pair energy.
+    pub pe: f64,
+    /// Per body, input order.
+    pub bodies: Vec<BodyForce>,
+}
+
+/// One body of a snapshot.
+#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq)]
+pub struct BodySnapshot {
+    /// Centre.
+    pub center: [f64; 2],
+    /// Continuous angle.
+    pub theta: f64,
+    /// Synchronised velocity.
+    pub velocity: [f64; 2],
+    /// Angular velocity.
+    pub omega: f64,
+}
+
+/// One snapshot of `run`.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct Snapshot {
+    /// Step number.
+    pub step: u64,
+    /// step · dt.
+    pub time: f64,
+    /// Pair energy.
+    pub pe: f64,
+    /// Kinetic energy of the non-fixed bodies.
+    pub ke: f64,
+    /// Work of the j_a excess (corrected law only; absent for `lammps-2025`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub w_ja: Option<f64>,
+    /// Work of damping and friction (corrected law only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub w_diss: Option<f64>,
+    /// Bodies, input order.
+    pub bodies: Vec<BodySnapshot>,
+}
+
+/// Output of `run`.
+#[derive(Debug, Clone, Serialize, serde::Deserialize, PartialEq)]
+pub struct RunOutput {
+    /// Snapshots: step 0, every `snapshot_every`, and the last step.
+    pub snapshots: Vec<Snapshot>,
+}
+
+/// Kernel forces of a scene as given.
+pub fn forces_of(scene: &Scene) -> ForcesOutput {
+    let mut field = scene.force_field(0.0);
+    let poses: Vec<_> = scene
+        .states
+        .iter()
+        .map(|s| crate::kernel::Pose::at(s.center))
+        .collect();
+    let twists: Vec<_> = scene
+        .states
+        .iter()
+        .map(|s| crate::kernel::Twist {
+            velocity: s.velocity,
+            omega: s.omega,
+        })
+        .collect();
+    let f = field.compute(&poses, &twists);
+    ForcesOutput {
+        pe: f.energy,
+        bodies: f
+            .force
+            .iter()
+            .zip(&f.torque)
+            .map(|(f, &t)| BodyForce {
+                fx: f.x,
+                fy: f.y,
+                tz: t,
+            })
+            .collect(),
+    }
+}
+
+/// A snapshot of a kernel simulation.
+pub fn snapshot(sim: &Simulation) -> Snapshot {
+    Snapshot {
+        step: sim.step_count(),
+        time: sim.time(),
+        pe: sim.pair_energy(),
+        ke: sim.kinetic_energy(),
+        w_ja: (sim.field.model == Model::Fraige).then(|| sim.work_ja()),
+        w_diss: (sim.field.model == Model::Fraige).then(|| sim.work_diss()),
+        bodies: sim
+            .states()
+            .iter()
+            .map(|s| BodySnapshot {
+                center: [s.center.x, s.center.y],
+                theta: s.theta,
+                velocity: [s.velocity.x, s.velocity.y],
+                omega: s.omega,
+            })
+            .collect(),
+    }
+}
+
+/// Runs a kernel simulation and collects the snapshots of the `run` contract.
+pub fn run_kernel(
+    scene: &Scene,
+    steps: u64,
+    dt: f64,
+    every: u64,
+    rotation: RotationRule,
+) -> RunOutput {
+    let mut sim = scene.simulation(dt, rotation);
+    let mut snapshots = vec![snapshot(&sim)];
+    let every = every.max(1);
+    let mut n = 0;
+    while n < steps {
+        // Up to the next snapshot (every `every` steps, and the last step).
+        let stretch = (every - n % every).min(steps - n);
+        sim.steps(stretch);
+        n += stretch;
+        snapshots.push(snapshot(&sim));
+    }
+    RunOutput { snapshots }
+}

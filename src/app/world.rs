@@ -1,0 +1,240 @@
+//! A scene file stepped through Rapier: the world a scene builds (`SceneWorld`) and the
+//! `run --engine rapier[-f32]` runner. Compiled once per Rapier precision (`super::rapier` is
+//! that precision's Rapier crate, `super::plugin` the plugin on it).
+
+use super::plugin::{dem_integration_parameters, real, to64, vec_real, DemCollider, DemStage};
+use super::rapier::dynamics::{
+    CCDSolver, ImpulseJointSet, IntegrationParameters, IslandManager, MultibodyJointSet,
+    RigidBodySet, SoftBodySet,
+};
+use super::rapier::geometry::{BroadPhaseBvh, ColliderSet, NarrowPhase};
+use super::rapier::math::Vector;
+use super::rapier::pipeline::PhysicsPipeline;
+
+use crate::app::run::{snapshot, BodySnapshot, RunOutput, Snapshot};
+use crate::app::scene::{RunSpec, Scene};
+use crate::kernel::{BodyState, Model};
+use crate::rapier::{DemError, DemSettings};
+
+/// A scene stepped through Rapier: the world, the stage and the run settings.
+pub struct SceneWorld {
+    /// The DEM stage.
+    pub stage: DemStage,
+    /// Rapier bodies (input order = registration order).
+    pub bodies: RigidBodySet,
+    /// Rapier colliders.
+    pub colliders: ColliderSet,
+    /// Integration parameters (DEM settings).
+    pub params: IntegrationParameters,
+    /// Gravity, as Rapier gravity.
+    pub gravity: Vector,
+    /// The pipeline.
+    pub pipeline: PhysicsPipeline,
+    /// Islands.
+    pub islands: IslandManager,
+    /// Broad phase.
+    pub broad_phase: BroadPhaseBvh,
+    /// Narrow phase.
+    pub narrow_phase: NarrowPhase,
+    /// Impulse joints (empty).
+    pub impulse_joints: ImpulseJointSet,
+    /// Multibody joints (empty).
+    pub multibody_joints: MultibodyJointSet,
+    /// Soft bodies (empty).
+    pub soft_bodies: SoftBodySet,
+    /// CCD solver (unused).
+    pub ccd: CCDSolver,
+}
+
+impl SceneWorld {
+    /// Builds a Rapier world for a validated scene: fixed bodies become Rapier fixed bodies,
+    /// the others dynamic; gravity is Rapier gravity.
+    pub fn new(scene: &Scene, dt: f64, settings: DemSettings) -> Result<Self, DemError> {
+        let mut stage =
+            DemStage::with_table(scene.model, scene.style, scene.coeffs.clone(), settings);
+        stage.set_friction_history(scene.history.clone());
+        let mut bodies = RigidBodySet::new();
+        let mut colliders = ColliderSet::new();
+        for (b, s) in scene.bodies.iter().zip(&scene.states) {
+            let builder = if b.fixed {
+                super::rapier::dynamics::RigidBodyBuilder::fixed()
+            } else {
+                super::rapier::dynamics::RigidBodyBuilder::dynamic()
+                    .linvel(vec_real(s.velocity))
+                    .angvel(real(s.omega))
+            };
+            let builder = builder
+                .translation(vec_real(s.center))
+                .rotation(real(s.theta))
+                .can_sleep(false);
+            let grain = DemCollider::new(b.shape.clone(), b.mass)
+                .izz(b.izz)
+                .body_type(b.body_type)
+                .angle(s.theta);
+            stage.insert_body(&mut bodies, &mut colliders, builder, grain)?;
+        }
+        Ok(Self {
+            stage,
+            bodies,
+            colliders,
+            params: dem_integration_parameters(real(dt)),
+            gravity: vec_real(scene.gravity),
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad_phase: BroadPhaseBvh::new(),
+            narrow_phase: NarrowPhase::new(),
+            impulse_joints: ImpulseJointSet::new(),
+            multibody_joints: MultibodyJointSet::new(),
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+        })
+    }
+
+    /// One step like [`Self::step`], timing its three parts: the DEM force stage, Rapier's
+    /// `PhysicsPipeline::step`, and the rotation update (for `rapier-dem bench`).
+    pub fn step_timed(&mut self) -> Result<[std::time::Duration; 3], DemError> {
+        self.steps_timed(1).map(|(t, _)| t)
+    }
+
+    /// `n` steps like [`Self::step_timed`], handed to the DEM thread pool (if any) once
+    /// rather than once per step; returns the summed split and the number of candidate pairs
+    /// evaluated.
+    pub fn steps_timed(&mut self, n: u64) -> Result<([std::time::Duration; 3], u64), DemError> {
+        if !(self.params.dt.is_finite() && self.params.dt > 0.0) {
+            return Err(DemError::BadTimeStep(to64(self.params.dt)));
+        }
+        let mut parts = [std::time::Duration::ZERO; 3];
+        let mut evals = 0u64;
+        let mut done = 0;
+        let mut one = |w: &mut Self| -> Result<(), DemError> {
+            let t = w.step_timed_here()?;
+            for (sum, part) in parts.iter_mut().zip(t) {
+                *sum += part;
+            }
+            evals += w.stage.candidate_pairs().len() as u64;
+            Ok(())
+        };
+        // The pool exists once the force field does (the first evaluation makes it).
+        if !self.stage.has_field() && n > 0 {
+            one(self)?;
+            done = 1;
+        }
+        // On a DEM pool, the steps run on it and its other workers keep polling through
+        // Rapier's serial step, so the force stage's parallel loops find them awake (a
+        // sleeping vCPU is slow to wake).
+        let pool = self.stage.pool();
+        crate::kernel::par::in_pool_awake(pool.as_deref(), || {
+            for _ in done..n {
+                one(self)?;
+            }
+            Ok::<(), DemError>(())
+        })?;
+        Ok((parts, evals))
+    }
+
+    fn step_timed_here(&mut self) -> Result<[std::time::Duration; 3], DemError> {
+        let t0 = std::time::Instant::now();
+        self.stage.prepare_step(&mut self.bodies, self.gravity)?;
+        let t1 = std::time::Instant::now();
+        let hooks = self.stage.hooks();
+        self.pipeline.step(
+            self.gravity,
+            &self.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &hooks,
+            &(),
+        );
+        let t2 = std::time::Instant::now();
+        self.stage.finish_step(&mut self.bodies, self.params.dt)?;
+        let t3 = std::time::Instant::now();
+        Ok([t1 - t0, t2 - t1, t3 - t2])
+    }
+
+    /// One DEM step through Rapier (force stage, pipeline step, rotation update).
+    pub fn step(&mut self) -> Result<(), DemError> {
+        self.step_timed().map(|_| ())
+    }
+
+    /// Synchronised states of all grains (evaluates the forces of the current state).
+    pub fn states(&mut self) -> Result<Vec<BodyState>, DemError> {
+        self.stage.evaluate(&self.bodies)?;
+        (0..self.stage.len())
+            .map(|k| {
+                self.stage
+                    .state(k, &self.bodies, self.gravity, self.params.dt)
+            })
+            .collect()
+    }
+
+    /// A `run` snapshot of the current state.
+    pub fn snapshot(&mut self) -> Result<Snapshot, DemError> {
+        let states = self.states()?;
+        let mut ke = 0.0;
+        for (k, s) in states.iter().enumerate() {
+            let Some(b) = self.stage.body(k) else {
+                continue;
+            };
+            if b.fixed {
+                continue;
+            }
+            ke += 0.5 * b.mass * s.velocity.norm_squared() + 0.5 * b.izz * s.omega * s.omega;
+        }
+        let step = self.stage.step_count();
+        Ok(Snapshot {
+            step,
+            time: step as f64 * to64(self.params.dt),
+            pe: self.stage.pair_energy(),
+            ke,
+            w_ja: (self.stage.model() == Model::Fraige).then_some(self.stage.work().0),
+            w_diss: (self.stage.model() == Model::Fraige).then_some(self.stage.work().1),
+            bodies: states
+                .iter()
+                .map(|s| BodySnapshot {
+                    center: [s.center.x, s.center.y],
+                    theta: s.theta,
+                    velocity: [s.velocity.x, s.velocity.y],
+                    omega: s.omega,
+                })
+                .collect(),
+        })
+    }
+}
+
+/// `run --engine rapier[-f32]`: the scene stepped through Rapier with the DEM stage
+/// (Richardson rotation, as LAMMPS), snapshots as the kernel engine gives them.
+pub fn run_scene(scene: &Scene, spec: RunSpec) -> Result<RunOutput, DemError> {
+    run_scene_with(scene, spec, DemSettings::default())
+}
+
+/// [`run_scene`] with explicit settings (e.g. Rapier's own rotation rule).
+pub fn run_scene_with(
+    scene: &Scene,
+    spec: RunSpec,
+    settings: DemSettings,
+) -> Result<RunOutput, DemError> {
+    let settings = DemSettings {
+        record_contacts: false,
+        ..settings
+    };
+    let mut world = SceneWorld::new(scene, spec.dt, settings)?;
+    // Snapshot 0 is the state as given (exact also in f32, whose Rapier state is rounded):
+    // the kernel's view of the scene before any step.
+    let initial = scene.simulation(spec.dt, crate::kernel::RotationRule::Richardson);
+    let mut snapshots = vec![snapshot(&initial)];
+    let every = spec.snapshot_every.max(1);
+    for n in 1..=spec.steps {
+        world.step()?;
+        if n % every == 0 || n == spec.steps {
+            snapshots.push(world.snapshot()?);
+        }
+    }
+    Ok(RunOutput { snapshots })
+}

@@ -1,0 +1,180 @@
+//! The law dispatch: one candidate pair of memory slots evaluated by the scene's force law,
+//! with its roles (i = the lower body index), scratch and contact records.
+
+use nalgebra::Vector2;
+
+use crate::kernel::body::Twist;
+use crate::kernel::contact::{ContactKind, ContactRecord, EdgeGeom};
+use crate::kernel::fraige::{
+    self, AppliedContact, FraigeScratch, HistoryParams, HistoryStore, PairWork,
+};
+use crate::kernel::lammps2025::{self, PairBody, PairResult, PairScratch};
+use crate::kernel::params::{CoeffTable, FrictionHistory, Model, PairStyle};
+
+/// What one pair evaluation contributes (the work tallies only for the corrected law).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct PairOut {
+    pub(super) r: PairResult,
+    pub(super) work: PairWork,
+}
+
+/// Scratch and outputs of one chunk of pairs, reused across evaluations. Aligned to its own
+/// cache lines: threads write the lengths of these vectors for every pair.
+#[derive(Debug, Clone, Default)]
+#[repr(align(128))]
+pub(super) struct Chunk {
+    /// Sum of the chunk's pair energies, in pair order.
+    pub(super) energy: f64,
+    pub(super) lammps: PairScratch,
+    pub(super) fraige: FraigeScratch,
+    pub(super) applied: Vec<AppliedContact>,
+    pub(super) contacts: Vec<ContactRecord>,
+    pub(super) springs: Vec<fraige::Spring>,
+}
+
+/// Read-only view of everything a pair evaluation needs.
+pub(super) struct PairContext<'a> {
+    pub(super) model: Model,
+    pub(super) style: &'a PairStyle,
+    pub(super) coeffs: &'a CoeffTable,
+    pub(super) history: Option<&'a FrictionHistory>,
+    pub(super) history_dt: f64,
+    pub(super) springs: &'a HistoryStore,
+    pub(super) record: bool,
+    pub(super) centers: &'a [Vector2<f64>],
+    pub(super) world: &'a [Vector2<f64>],
+    pub(super) edges: &'a [EdgeGeom],
+    pub(super) vertex_start: &'a [u32],
+    pub(super) rounded: &'a [f64],
+    pub(super) enclosing: &'a [f64],
+    pub(super) bound: &'a [f64],
+    pub(super) body_type: &'a [u32],
+    /// Body of each slot (empty: slot = body index).
+    pub(super) body_of: &'a [u32],
+    pub(super) twists: &'a [Twist],
+}
+
+/// Evaluates the pair of slots (a, b) into `o` (side i = slot a) and the chunk's lists;
+/// false (and `o` untouched) when the centres are beyond the geometric skip rule of both laws
+/// (§1.3), where every output is zero. Roles follow the body index: the law sees the body of
+/// lower index as i whatever the memory order.
+#[inline]
+pub(super) fn evaluate_one(
+    ctx: &PairContext,
+    a: usize,
+    b: usize,
+    chunk: &mut Chunk,
+    o: &mut PairOut,
+) -> bool {
+    let body = |s: usize| ctx.body_of.get(s).map_or(s, |&k| k as usize);
+    let swapped = body(a) > body(b);
+    let (i, j) = if swapped { (b, a) } else { (a, b) };
+    let (tag_i, tag_j) = (body(i), body(j));
+    {
+        // The laws' own test, r > bound_i + bound_j + cutoff, preceded by a squared one with
+        // a slack far above rounding, so that far pairs cost no square root.
+        let d2 = (ctx.centers[i] - ctx.centers[j]).norm_squared();
+        let lim = ctx.bound[i] + ctx.bound[j] + ctx.style.cutoff;
+        if d2 > lim * lim * (1.0 + 1e-9) {
+            return false;
+        }
+        let (bi, bj) = (ctx.pair_body(i, tag_i), ctx.pair_body(j, tag_j));
+        let (ti, tj) = (ctx.body_type[i], ctx.body_type[j]);
+        let coeff = ctx.coeffs.get(ti, tj);
+        match ctx.model {
+            Model::Lammps2025 => {
+                let records = if ctx.record {
+                    Some(&mut chunk.contacts)
+                } else {
+                    None
+                };
+                o.r = lammps2025::evaluate_pair(
+                    &bi,
+                    &bj,
+                    ctx.style,
+                    &coeff,
+                    &mut chunk.lammps,
+                    records,
+                );
+            }
+            Model::Fraige => {
+                let history = ctx.history.map(|h| {
+                    let hp = HistoryParams {
+                        k_t: h.k_t_for(ti, tj, coeff.k_n),
+                        dt: ctx.history_dt,
+                    };
+                    (ctx.springs, &mut chunk.springs, hp)
+                });
+                chunk.applied.clear();
+                let applied = if ctx.record {
+                    Some(&mut chunk.applied)
+                } else {
+                    None
+                };
+                o.r = fraige::evaluate_pair(
+                    &bi,
+                    &bj,
+                    ctx.style,
+                    &coeff,
+                    &mut chunk.fraige,
+                    history,
+                    &mut o.work,
+                    applied,
+                );
+                let both_disks = bi.is_disk() && bj.is_disk();
+                for a in &chunk.applied {
+                    let c = &a.candidate;
+                    let (owner, other) = if c.vertex_on_i {
+                        (tag_i, tag_j)
+                    } else {
+                        (tag_j, tag_i)
+                    };
+                    chunk.contacts.push(ContactRecord {
+                        kind: if both_disks {
+                            ContactKind::DiskDisk
+                        } else if c.vertex_vertex {
+                            ContactKind::VertexVertex
+                        } else {
+                            ContactKind::VertexEdge
+                        },
+                        body_a: owner,
+                        body_b: other,
+                        point_a: c.point,
+                        point_b: c.point,
+                        separation: c.separation,
+                        normal_law: a.normal_law,
+                        force_normal: a.force_normal,
+                        force_tangential: a.force_tangential,
+                        applied: true,
+                    });
+                }
+            }
+        }
+    }
+    if swapped {
+        o.r = o.r.swapped();
+        o.work = o.work.swapped();
+    }
+    true
+}
+
+impl<'a> PairContext<'a> {
+    /// The pair routine's view of the body in slot `k`, whose body index is `index`.
+    #[inline]
+    pub(super) fn pair_body(&self, k: usize, index: usize) -> PairBody<'a> {
+        let (v0, v1) = (
+            self.vertex_start[k] as usize,
+            self.vertex_start[k + 1] as usize,
+        );
+        PairBody {
+            index,
+            center: self.centers[k],
+            verts: &self.world[v0..v1],
+            edges: &self.edges[v0..v0 + crate::kernel::shape::edge_count(v1 - v0)],
+            rr: self.rounded[k],
+            er: self.enclosing[k],
+            velocity: self.twists[k].velocity,
+            omega: self.twists[k].omega,
+        }
+    }
+}
