@@ -833,6 +833,11 @@ def make_sequence(name, builder, rng, stats, nstates=520, max_attempts=10):
                     branches_along_sequence=sorted(labels),
                     final_w=fr[-1]["w"],
                     max_abs_friction_force=max(abs(b["fx"]) for f in fr for b in f["bodies"]))
+        mu = sscene["params"]["mu"]
+        # the mobile body resting on the fixed floor (body 0): tangential over mu * normal force
+        b1 = [f["bodies"][1] for f in fr]
+        info["max_abs_fx_over_mu_fy_body_1"] = max(abs(b["fx"]) / (mu * b["fy"]) for b in b1
+                                                   if b["fy"] > 0)
         if len(res) > 3:
             snaps = res[3]
             info["max_pe_diff_vs_run"] = max(abs(f["pe"] - s["pe"]) for f, s in zip(fr, snaps))

@@ -6,6 +6,7 @@
     python3 tools/live_develop.py --seed 7 --count 50 --bin "python3 tools/develop_oracle.py" \\
         --sequences 2 --trajectories 1          # the oracle against itself
     python3 tools/live_develop.py --self-test  # the comparison code against perturbed answers
+    python3 tools/live_develop.py --fixtures tests/fixtures/lammps-develop --bin BIN
 
 Cases are generated from the seed with the fixture generator (tools/gen_develop_fixtures.py,
 scenes with "model": "lammps-develop"): `--count` forces cases (80 % two-body over every
@@ -25,7 +26,8 @@ Tolerances: forces (fx, fy together), torques, pe, w_ja and w_diss each within `
 (1e-10) times max(1, largest |oracle value| of that quantity in the case, over all frames of a
 sequence); trajectories up to step `--max-step` (1000): centre and theta within `--pos-tol`
 (1e-9), velocity, omega, pe, ke, w_ja, w_diss within `--vel-tol` (1e-8), each times
-max(1, |oracle value|).  One line per failure, then exactly `N passed, M failed`; exit status
+max(1, |oracle value|).  `--fixtures DIR` replays the stored fixtures of
+tools/gen_develop_fixtures.py instead of fresh cases (same comparisons).  One line per failure, then exactly `N passed, M failed`; exit status
 1 if any failed.
 """
 
@@ -329,6 +331,24 @@ def self_test():
     return 0 if all(results) else 1
 
 
+def fixture_cases(d):
+    """(mode, name, case, expected) of the stored fixtures in directory d."""
+    for fn in ("two_body.json", "many_body.json"):
+        p = os.path.join(d, fn)
+        if os.path.exists(p):
+            with open(p) as fh:
+                for c in json.load(fh):
+                    yield "forces", "%s:%s" % (fn, c["name"]), c["scene"], c["expected"]
+    for sub, mode, key in (("sequences", "sequence", "sequence"), ("trajectories", "run", "scene")):
+        p = os.path.join(d, sub)
+        if os.path.isdir(p):
+            for fn in sorted(os.listdir(p)):
+                if fn.endswith(".json"):
+                    with open(os.path.join(p, fn)) as fh:
+                        c = json.load(fh)
+                    yield mode, "%s/%s" % (sub, fn), c[key], c["expected"]
+
+
 # ============================================================================================
 
 def call_bin(cmd, args, timeout):
@@ -354,6 +374,7 @@ def main(argv):
     ap.add_argument("--max-step", type=int, default=1000)
     ap.add_argument("--keep", help="directory to save the failing cases with the oracle answer")
     ap.add_argument("--timeout", type=float, default=600.0)
+    ap.add_argument("--fixtures", help="replay the fixtures in this directory instead")
     ap.add_argument("--self-test", action="store_true",
                     help="test the comparison code against perturbed oracle answers")
     a = ap.parse_args(argv)
@@ -363,7 +384,9 @@ def main(argv):
         return self_test()
     if not a.bin:
         ap.error("--bin is required")
-    if a.seed == "random":
+    if a.fixtures:
+        seed = 0
+    elif a.seed == "random":
         seed = random.SystemRandom().randrange(1, 2 ** 31)
         print("seed %d" % seed, flush=True)
     else:
@@ -390,36 +413,40 @@ def main(argv):
 
     try:
         path = os.path.join(tmp, "case.json")
-        jobs = [("forces", forces_cases(seed, a.count)),
+        if a.fixtures:
+            items = fixture_cases(a.fixtures)
+        else:
+            items = ((mode, name, case, None) for mode, gen in (
+                ("forces", forces_cases(seed, a.count)),
                 ("sequence", sequence_cases(seed, a.sequences)),
-                ("run", run_cases(seed, a.trajectories))]
-        for mode, gen in jobs:
-            for name, case in gen:
-                with open(path, "w") as fh:
-                    json.dump(case, fh)
+                ("run", run_cases(seed, a.trajectories))) for name, case in gen)
+        for mode, name, case, ref in items:
+            with open(path, "w") as fh:
+                json.dump(case, fh)
+            if ref is None:
                 st, ref, err = do.call(mode, case)
                 if st != 0:
                     print("SKIP %s: the oracle failed (%d): %s" % (name, st, err.strip()),
                           flush=True)
                     continue
-                if mode == "run":
-                    for eng in engines:
-                        try:
-                            ours = call_bin(cmd, ["run", path, "--engine", eng], a.timeout)
-                            errs = compare_run(ours, ref, a.pos_tol, a.vel_tol, a.max_step)
-                        except Exception as e:  # crash, timeout, bad JSON
-                            errs = ["%s: %s" % (type(e).__name__, e)]
-                        report("%s --engine %s" % (name, eng), errs, case, ref)
-                    continue
-                try:
-                    ours = call_bin(cmd, [mode, path], a.timeout)
-                    if mode == "forces":
-                        errs = compare_frames([ours], [ref], a.tol)
-                    else:
-                        errs = compare_frames(ours.get("frames", []), ref["frames"], a.tol)
-                except Exception as e:
-                    errs = ["%s: %s" % (type(e).__name__, e)]
-                report(name, errs, case, ref)
+            if mode == "run":
+                for eng in engines:
+                    try:
+                        ours = call_bin(cmd, ["run", path, "--engine", eng], a.timeout)
+                        errs = compare_run(ours, ref, a.pos_tol, a.vel_tol, a.max_step)
+                    except Exception as e:  # crash, timeout, bad JSON
+                        errs = ["%s: %s" % (type(e).__name__, e)]
+                    report("%s --engine %s" % (name, eng), errs, case, ref)
+                continue
+            try:
+                ours = call_bin(cmd, [mode, path], a.timeout)
+                if mode == "forces":
+                    errs = compare_frames([ours], [ref], a.tol)
+                else:
+                    errs = compare_frames(ours.get("frames", []), ref["frames"], a.tol)
+            except Exception as e:
+                errs = ["%s: %s" % (type(e).__name__, e)]
+            report(name, errs, case, ref)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print("%d passed, %d failed" % (passed, failed), flush=True)
