@@ -51,16 +51,6 @@ import gen_scenes as gs  # noqa: E402
 rnd = gs.rnd
 
 
-class _Quiet:
-    """Generator bookkeeping that is not reported here."""
-
-    def __init__(self):
-        self.s = gf.Stats()
-
-    def __getattr__(self, k):
-        return getattr(self.s, k)
-
-
 # ============================================================================================
 # fresh cases
 # ============================================================================================
