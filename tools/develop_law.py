@@ -387,7 +387,7 @@ def _vertex_against_edge(res, P, bi, bj, first, kn, kna):
             res.knife.append("R vs cutoff")
         if R > cut:
             continue
-        if np_.d < ON_CORE_REL * cd:
+        if abs(np_.d) < ON_CORE_REL * cd:
             res.knife.append("vertex (nearly) on the other core (exit 3 when exactly on it)")
         res.min_rel_R = min(res.min_rel_R, R / cd if cd > 0 else R)
         if np_.nv >= 0:
@@ -508,7 +508,9 @@ def pair(bi, bj, P):
             res.labels.add("two-applied-ja>1" if j_a > 1.0 else "two-applied-ja=1")
             if nc > 2:
                 res.labels.add("contacts-unapplied")
-            if near(cs[n0].sep, cs[m0].sep, L):
+            if not P.history and P.mu > 0 and near(cs[n0].sep, cs[m0].sep, L):
+                # without history the friction acts at the applied contact with the larger
+                # overlap
                 res.knife.append("applied contacts: equal overlaps (friction contact)")
         else:
             res.labels.add("one-applied")
