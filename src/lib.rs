@@ -9,6 +9,7 @@
 pub mod cli;
 pub mod export;
 pub mod kernel;
+pub mod lammps_io;
 pub mod rapier;
 pub mod record;
 pub mod scene;
