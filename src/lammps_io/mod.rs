@@ -9,9 +9,19 @@
 //! are listed as [`Warning`]s. Nothing here depends on the scene types: glue code maps an
 //! [`ImportedBody`] and an [`InputScript`] to a scene.
 
+mod convert;
+mod data;
 mod expr;
 mod numbers;
 mod script;
+mod write;
+
+pub use convert::{import_bodies, ConvertError, ImportedBody, Positions};
+pub use data::{
+    read_data, Atom, Body, BoxBounds, DataError, DataErrorKind, Header, Inertia, LammpsData,
+    PLANAR_TOLERANCE, Z_TOLERANCE,
+};
+pub use write::write_data;
 
 /// Something a reader accepted but the caller may want to report: a difference from what
 /// LAMMPS 22 Jul 2025 does with the file, or a value that is dropped.
