@@ -420,6 +420,8 @@ type Case = (&'static str, String, usize, fn(&DataErrorKind) -> bool);
 fn malformed_files_name_the_line() {
     use DataErrorKind as K;
     assert!(read_data(BASE, "base").unwrap().warnings.is_empty());
+    let styled = edit("Atoms # body", "Atoms # body rounded/polygon");
+    assert!(read_data(&styled, "styled").unwrap().warnings.is_empty());
     let truncated_end = BASE.split("-1 0 0 1 0 0").next().unwrap().to_string() + "-1 0 0\n";
     let cases: Vec<Case> = vec![
         ("empty file", String::new(), 1, |k| matches!(k, K::Empty)),

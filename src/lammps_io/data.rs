@@ -710,18 +710,23 @@ impl<'a> Parser<'a> {
 
     /// Warns if the line after a section keyword holds data (LAMMPS discards that line).
     fn after_keyword(&mut self, name: &str) {
-        if self.pos < self.lines.len() && !is_blank(self.lines[self.pos]) {
-            let line = self.line_no();
-            self.warn(
-                line,
-                format!(
-                    "the line after `{name}` is not blank: LAMMPS discards that line (here: \
-                     data), this reader reads it"
-                ),
-            );
-        } else if self.pos < self.lines.len() {
-            self.pos += 1;
+        if self.pos >= self.lines.len() {
+            return;
         }
+        let next = self.lines[self.pos];
+        if is_blank(next) {
+            self.pos += 1;
+            return;
+        }
+        let line = self.line_no();
+        let shown = split_comment(next).0.trim().to_string();
+        self.warn(
+            line,
+            format!(
+                "the line after `{name}` is not blank: LAMMPS discards that line (`{shown}`), \
+                 this reader reads it"
+            ),
+        );
     }
 
     /// The next non-blank line of a section: its number, its words and whether it had a
@@ -815,6 +820,7 @@ struct RawVel {
 
 /// Reads a data file of `atom_style body rounded/polygon`. `file_name` is used in messages only.
 pub fn read_data(text: &str, file_name: &str) -> Result<LammpsData, DataError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut p = Parser {
         file: file_name.to_string(),
         lines: text.lines().collect(),
@@ -899,7 +905,7 @@ pub fn read_data(text: &str, file_name: &str) -> Result<LammpsData, DataError> {
         match name {
             "Atoms" => {
                 if let Some(style) = style.map(str::trim).filter(|s| !s.is_empty()) {
-                    if style != "body" {
+                    if style.split_whitespace().next() != Some("body") {
                         return Err(p.err(line, DataErrorKind::AtomStyle(style.to_string())));
                     }
                 }

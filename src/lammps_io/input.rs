@@ -400,6 +400,9 @@ const HANDLED: &[&str] = &[
     "atom_style",
 ];
 
+/// The largest number of atom types [`InputScript::pair_coeff_table`] lists pairs for.
+pub const MAX_TYPES_TABLE: u32 = 4096;
+
 const UNITS: &[&str] = &[
     "lj", "real", "metal", "si", "cgs", "electron", "micro", "nano",
 ];
@@ -716,10 +719,10 @@ impl Reader {
         }
         let a = &args[1..];
         arg_count(
-            cmd,
+            "pair_style body/rounded/polygon",
             a,
             a.len() >= 5,
-            "body/rounded/polygon c_n c_t mu delta_ua cutoff [history]",
+            "c_n c_t mu delta_ua cutoff [history]",
         )?;
         let names = ["c_n", "c_t", "mu", "delta_ua", "cutoff"];
         let mut v = [0.0; 5];
@@ -1182,6 +1185,7 @@ pub fn read_input_with_vars(
             Var::Index(values.iter().map(|v| v.to_string()).collect()),
         );
     }
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for ll in logical_lines(text) {
         r.line = ll.line;
         let err = |kind| InputError {
@@ -1242,6 +1246,12 @@ impl InputScript {
         let Some(style) = &self.pair_style else {
             return Err(err(0, "no pair_style in the script".into()));
         };
+        if ntypes > MAX_TYPES_TABLE {
+            return Err(err(
+                style.line,
+                format!("{ntypes} atom types: too many to list every type pair (limit {MAX_TYPES_TABLE})"),
+            ));
+        }
         let n = ntypes as usize;
         let mut table: Vec<Option<TypePairCoeff>> = vec![None; n * (n + 1) / 2];
         let index = |i: u32, j: u32| -> usize {
@@ -1383,7 +1393,9 @@ impl InputScript {
 
     /// The sum of the steps of every `run`.
     pub fn total_steps(&self) -> u64 {
-        self.runs.iter().map(|r| r.steps).sum()
+        self.runs
+            .iter()
+            .fold(0u64, |sum, r| sum.saturating_add(r.steps))
     }
 }
 
@@ -1669,6 +1681,7 @@ mod tests {
         assert!(e.to_string().contains("3 3"), "{e}");
         let s = read("pair_style body/rounded/polygon 1 1 1 1 1\npair_coeff 3 3 5 1\n");
         assert_eq!(s.pair_coeff_table(2).unwrap_err().line, 2);
+        assert!(s.pair_coeff_table(i32::MAX as u32).is_err());
         let s = read("pair_style body/rounded/polygon 1 1 1 1 1\npair_coeff 2 1*1 5 1\n");
         let e = s.pair_coeff_table(2).unwrap_err();
         assert!(e.to_string().contains("sets no pair"), "{e}");

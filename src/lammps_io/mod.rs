@@ -49,7 +49,7 @@ pub use data::{
 pub use input::{
     default_timestep, read_input, read_input_with_vars, AtomStyle, Fix, FixStyle, Gravity,
     GravityDirection, Group, GroupSelection, IdRange, IgnoredCommand, InputError, InputErrorKind,
-    InputScript, PairCoeff, PairStyle, Run, Setting, TypePairCoeff, TypeRange,
+    InputScript, PairCoeff, PairStyle, Run, Setting, TypePairCoeff, TypeRange, MAX_TYPES_TABLE,
 };
 pub use write::write_data;
 
