@@ -15,7 +15,6 @@
 #[cfg(feature = "cli")]
 pub mod app;
 pub mod kernel;
-pub mod lammps_io;
 pub mod rapier;
 pub mod record;
 

@@ -1,11 +1,11 @@
-//! `rapier_dem::lammps_io`: the LAMMPS example inputs and the project's own data files read,
+//! `rapier_dem::app::lammps_io`: the LAMMPS example inputs and the project's own data files read,
 //! malformed files refused with the line named, no panic on mangled input, and the conversion
 //! checked against what LAMMPS 22 Jul 2025 reports for `tests/data/lammps/data.mixed`
 //! (`expected.mixed.json`, written by `tools/lammps_io_expected.py`).
 
 use std::path::PathBuf;
 
-use rapier_dem::lammps_io::{
+use rapier_dem::app::lammps_io::{
     check_data_against_input, import_bodies, read_data, read_input, read_input_with_vars,
     write_data, DataErrorKind, FixStyle, ImportedBody, LammpsData, Positions, TypeRange,
 };

@@ -10,7 +10,7 @@
 //! [`ImportedBody`] and an [`InputScript`] to a scene.
 //!
 //! ```
-//! use rapier_dem::lammps_io::{import_bodies, read_data, read_input, Positions};
+//! use rapier_dem::app::lammps_io::{import_bodies, read_data, read_input, Positions};
 //!
 //! let data = read_data(
 //!     "two disks\n\n2 atoms\n2 bodies\n1 atom types\n-5 5 xlo xhi\n-5 5 ylo yhi\n\n\

@@ -90,7 +90,7 @@ pub fn write_data(data: &LammpsData) -> String {
 #[cfg(test)]
 mod tests {
     use super::num;
-    use crate::lammps_io::numbers::parse_float;
+    use crate::app::lammps_io::numbers::parse_float;
 
     #[test]
     fn numbers_round_trip_in_lammps_syntax() {
