@@ -2,6 +2,8 @@
 //! exporter (`tools/export_lammps_ref.py`, kept as the reference) value for value, bad input
 //! exits 2, and LAMMPS 22 Jul 2025 runs the export to the energies of `rapier-dem run`.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -387,30 +389,10 @@ fn rel(a: f64, b: f64) -> f64 {
 /// LAMMPS 22 Jul 2025 on the export reaches `rapier-dem run`'s final ke and pe.
 #[test]
 fn lammps_runs_the_export_to_the_same_energies() {
-    let venv = std::env::var_os("LAMMPS_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(REPO).join(".venv-lammps"));
-    let lmp = venv.join("bin/lmp");
-    if !lmp.is_file() {
-        if std::env::var("RAPIER_DEM_NO_LAMMPS").as_deref() == Ok("1") {
-            eprintln!(
-                "RAPIER_DEM_NO_LAMMPS=1: not running LAMMPS ({} absent)",
-                lmp.display()
-            );
-            return;
-        }
-        panic!(
-            "{} not found: create the LAMMPS venv (tools/README.md: python3 -m venv .venv-lammps \
-             && .venv-lammps/bin/pip install lammps==2025.7.22.4.0 mpich), or set LAMMPS_VENV, \
-             or set RAPIER_DEM_NO_LAMMPS=1 to skip this test",
-            lmp.display()
-        );
-    }
-    let lib = venv.join("lib");
-    let ld = match std::env::var("LD_LIBRARY_PATH") {
-        Ok(old) if !old.is_empty() => format!("{}:{old}", lib.display()),
-        _ => lib.display().to_string(),
+    let Some(lammps) = common::external::lammps() else {
+        return;
     };
+    let (lmp, ld) = (lammps.lmp(), lammps.ld_library_path());
     let d = temp_dir("lammps");
     let v = mixed_scene();
     let scene = write_scene(&d, "mixed.json", &v);

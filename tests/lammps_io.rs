@@ -3,6 +3,8 @@
 //! checked against what LAMMPS 22 Jul 2025 reports for `tests/data/lammps/data.mixed`
 //! (`expected.mixed.json`, written by `tools/lammps_io_expected.py`).
 
+mod common;
+
 use std::path::PathBuf;
 
 use rapier_dem::app::lammps_io::{
@@ -22,18 +24,9 @@ fn read_text(name: &str) -> String {
     std::fs::read_to_string(data_dir().join(name)).unwrap()
 }
 
-/// The shared LAMMPS examples: `$LAMMPS_EXAMPLES`, else `../shared/lammps-examples` from the
-/// repository root (also tried one level further up, for a git worktree under `wt/`).
+/// The shared LAMMPS examples (skipped with a printed line when absent).
 fn examples_dir() -> Option<PathBuf> {
-    let mut candidates = Vec::new();
-    if let Ok(d) = std::env::var("LAMMPS_EXAMPLES") {
-        candidates.push(PathBuf::from(d));
-    }
-    candidates.push(PathBuf::from(REPO).join("../shared/lammps-examples"));
-    candidates.push(PathBuf::from(REPO).join("../../shared/lammps-examples"));
-    candidates
-        .into_iter()
-        .find(|d| d.join("data.squares").is_file())
+    common::external::lammps_examples()
 }
 
 fn by_id(bodies: &[ImportedBody], id: u64) -> &ImportedBody {
@@ -43,7 +36,6 @@ fn by_id(bodies: &[ImportedBody], id: u64) -> &ImportedBody {
 #[test]
 fn lammps_example_squares() {
     let Some(dir) = examples_dir() else {
-        println!("skipped: ../shared/lammps-examples/data.squares not found (set LAMMPS_EXAMPLES)");
         return;
     };
     let text = std::fs::read_to_string(dir.join("data.squares")).unwrap();

@@ -233,3 +233,104 @@ pub fn random_scene(
     );
     (bodies, states, style, coeffs)
 }
+
+/// External programs some tests need (LAMMPS, the develop oracle, the shared LAMMPS examples).
+///
+/// A missing program skips the test with one printed line naming it and how to get it, so the
+/// README's test command passes on a fresh clone. `.ci/run` installs them and sets
+/// `RAPIER_DEM_REQUIRE_EXTERNAL=1`, which turns a missing program into a failure.
+pub mod external {
+    use std::path::{Path, PathBuf};
+
+    const REPO: &str = env!("CARGO_MANIFEST_DIR");
+
+    fn required() -> bool {
+        std::env::var("RAPIER_DEM_REQUIRE_EXTERNAL").as_deref() == Ok("1")
+    }
+
+    fn missing<T>(what: &str, how: &str) -> Option<T> {
+        assert!(
+            !required(),
+            "RAPIER_DEM_REQUIRE_EXTERNAL=1 but {what} is missing: {how}"
+        );
+        println!("skipped: {what} is missing ({how})");
+        None
+    }
+
+    /// The LAMMPS 22 Jul 2025 venv: `$LAMMPS_VENV`, else `<repo>/.venv-lammps`.
+    pub struct Lammps {
+        /// The venv.
+        pub venv: PathBuf,
+    }
+
+    impl Lammps {
+        /// The `lmp` binary.
+        pub fn lmp(&self) -> PathBuf {
+            self.venv.join("bin/lmp")
+        }
+
+        /// The venv's python.
+        pub fn python(&self) -> PathBuf {
+            self.venv.join("bin/python")
+        }
+
+        /// `LD_LIBRARY_PATH` with the venv's MPICH in front.
+        pub fn ld_library_path(&self) -> String {
+            let lib = self.venv.join("lib");
+            match std::env::var("LD_LIBRARY_PATH") {
+                Ok(old) if !old.is_empty() => format!("{}:{old}", lib.display()),
+                _ => lib.display().to_string(),
+            }
+        }
+    }
+
+    /// The LAMMPS venv, or `None` (skipped) when it is not installed.
+    pub fn lammps() -> Option<Lammps> {
+        let venv = std::env::var_os("LAMMPS_VENV")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| Path::new(REPO).join(".venv-lammps"));
+        if venv.join("bin/lmp").is_file() {
+            Some(Lammps { venv })
+        } else {
+            missing(
+                &format!("LAMMPS ({})", venv.join("bin/lmp").display()),
+                "python3 -m venv .venv-lammps && .venv-lammps/bin/pip install \
+                 lammps==2025.7.22.4.0 mpich, or set LAMMPS_VENV; .ci/run does this",
+            )
+        }
+    }
+
+    /// The LAMMPS-develop oracle binary (`$ORACLE_BIN_DIR/oracle`), or `None` (skipped).
+    pub fn develop_oracle() -> Option<PathBuf> {
+        let dir = std::env::var_os("ORACLE_BIN_DIR")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| Path::new(REPO).join("target/oracle-develop"));
+        let bin = dir.join("oracle");
+        if bin.is_file() {
+            Some(bin)
+        } else {
+            missing(
+                &format!("the LAMMPS-develop oracle ({})", bin.display()),
+                "../shared/oracles/lammps-develop/build.sh target/oracle-develop (g++), or set \
+                 ORACLE_BIN_DIR; .ci/run does this",
+            )
+        }
+    }
+
+    /// The LAMMPS example inputs (`$LAMMPS_EXAMPLES`, else `../shared/lammps-examples`), or
+    /// `None` (skipped).
+    pub fn lammps_examples() -> Option<PathBuf> {
+        let dir = std::env::var_os("LAMMPS_EXAMPLES")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| Path::new(REPO).join("../shared/lammps-examples"));
+        if dir.join("data.squares").is_file() {
+            Some(dir)
+        } else {
+            missing(
+                &format!("the LAMMPS examples ({})", dir.display()),
+                "they ship in ../shared/lammps-examples beside the repository; or set \
+                 LAMMPS_EXAMPLES",
+            )
+        }
+    }
+}
