@@ -53,6 +53,12 @@ enum Command {
         /// Scene file.
         scene: String,
     },
+    /// Forces, energy and work of a list of states, springs and work carried from one to the
+    /// next as over time steps (the LAMMPS-develop oracle's sequence format; one JSON object).
+    Sequence {
+        /// Sequence file: {"scene", "states", "setup_first"}.
+        file: String,
+    },
     /// Integrate the scene and print snapshots (one JSON object).
     Run {
         /// Scene file.
@@ -112,6 +118,7 @@ fn main() -> ExitCode {
     let args = Args::parse();
     let result = match args.command {
         Command::Forces { scene } => cli::forces(&scene),
+        Command::Sequence { file } => cli::sequence(&file),
         Command::Run { scene, engine } => cli::run(&scene, engine.into()),
         Command::Bench {
             scene,

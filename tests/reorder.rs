@@ -153,7 +153,7 @@ fn shuffled_input_is_reordered_and_runs_like_the_input_order() {
                 .springs()
                 .springs()
                 .iter()
-                .map(|s| s.id)
+                .map(|s| s.ids)
                 .collect();
             assert!(ids.windows(2).all(|w| w[0] < w[1]));
         }

@@ -140,10 +140,16 @@ def run_cases(seed, count):
 # comparison
 # ============================================================================================
 
-def _w(d):
-    """(w_ja, w_diss) of an oracle ("w") or rapier-dem ("w_ja", "w_diss") answer."""
+def _w(d, setup=False):
+    """(w_ja, w_diss) of an oracle ("w") or rapier-dem ("w_ja", "w_diss") answer.
+
+    `rapier-dem forces` prints exactly {"pe", "bodies"} (the scene-format contract): one setup
+    evaluation does no work, so with `setup` absent keys count as (0, 0), which the oracle's
+    "w" must then equal."""
     if "w" in d:
         return d["w"][0], d["w"][1]
+    if setup and "w_ja" not in d and "w_diss" not in d:
+        return 0.0, 0.0
     return d["w_ja"], d["w_diss"]
 
 
@@ -178,7 +184,7 @@ def compare_frames(ours, ref, tol, what="frame"):
                 chk("%sbody %d fy" % (pre, i), a["fy"], b["fy"], fs)
                 chk("%sbody %d tz" % (pre, i), a["tz"], b["tz"], ts)
             chk("%spe" % pre, fo["pe"], fr["pe"], ps)
-            wo, wr = _w(fo), _w(fr)
+            wo, wr = _w(fo, setup=(what == "forces")), _w(fr)
             chk("%sw_ja" % pre, wo[0], wr[0], ws[0])
             chk("%sw_diss" % pre, wo[1], wr[1], ws[1])
         except (KeyError, TypeError, IndexError) as e:
@@ -431,7 +437,7 @@ def main(argv):
             try:
                 ours = call_bin(cmd, [mode, path], a.timeout)
                 if mode == "forces":
-                    errs = compare_frames([ours], [ref], a.tol)
+                    errs = compare_frames([ours], [ref], a.tol, "forces")
                 else:
                     errs = compare_frames(ours.get("frames", []), ref["frames"], a.tol)
             except Exception as e:

@@ -46,6 +46,24 @@ pub fn forces(path: &str) -> Result<String, CliError> {
     Ok(serde_json::to_string(&out).expect("plain data serialises"))
 }
 
+/// `rapier-dem sequence SEQ.json`: the states of a sequence file evaluated in order, springs
+/// and work carried over (`{"frames": [{"pe", "bodies", "w_ja", "w_diss"}, ...]}`).
+pub fn sequence(path: &str) -> Result<String, CliError> {
+    use super::sequence::{run_sequence, SequenceFile};
+    let text = super::scene::read_text(std::path::Path::new(path))?;
+    let seq: SequenceFile = super::scene::parse_document(&text, path)?;
+    let out = run_sequence(&seq, path)?;
+    check_finite(
+        "sequence",
+        out.frames.iter().flat_map(|f| {
+            [f.pe, f.w_ja, f.w_diss]
+                .into_iter()
+                .chain(f.bodies.iter().flat_map(|b| [b.fx, b.fy, b.tz]))
+        }),
+    )?;
+    Ok(serde_json::to_string(&out).expect("plain data serialises"))
+}
+
 /// `rapier-dem run SCENE.json --engine ...`.
 pub fn run(path: &str, engine: Engine) -> Result<String, CliError> {
     let scene = Scene::from_path(path)?;

@@ -9,6 +9,7 @@ pub mod lammps_io;
 pub mod record;
 pub mod run;
 pub mod scene;
+pub mod sequence;
 
 #[cfg(feature = "f64")]
 pub mod rapier_f64;

@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use super::scene::Scene;
-use crate::kernel::{Model, RotationRule, Simulation};
+use crate::kernel::{RotationRule, Simulation};
 
 /// Which integrator a run uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -117,8 +117,8 @@ pub fn snapshot(sim: &Simulation) -> Snapshot {
         time: sim.time(),
         pe: sim.pair_energy(),
         ke: sim.kinetic_energy(),
-        w_ja: (sim.field.model == Model::Fraige).then(|| sim.work_ja()),
-        w_diss: (sim.field.model == Model::Fraige).then(|| sim.work_diss()),
+        w_ja: sim.field.model.has_work_tallies().then(|| sim.work_ja()),
+        w_diss: sim.field.model.has_work_tallies().then(|| sim.work_diss()),
         bodies: sim
             .states()
             .iter()

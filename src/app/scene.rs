@@ -74,12 +74,14 @@ pub struct PairCoeffFile {
     pub k_n: f64,
     /// Cohesive stiffness.
     pub k_na: f64,
-    /// Tangential spring stiffness of friction history (corrected law with `history` only).
+    /// Tangential spring stiffness of friction history (with `history` only; ≥ 0; default
+    /// 2/7 of this entry's k_n, as LAMMPS).
     #[serde(default)]
     pub k_t: Option<f64>,
 }
 
-/// `history` of a scene file: friction history of the corrected law.
+/// `history` of a scene file: friction history (`lammps-develop`, `fraige`), LAMMPS's
+/// `history` keyword.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct HistoryFile {
@@ -177,13 +179,50 @@ pub struct Scene {
     pub bodies: Vec<Body>,
     /// Initial states, input order.
     pub states: Vec<BodyState>,
-    /// Friction history (corrected law only).
+    /// Friction history (`lammps-develop`, `fraige`).
     pub history: Option<FrictionHistory>,
     default_coeff: PairCoeff,
     pair_coeff_entries: Vec<(u32, u32, PairCoeff)>,
     steps: Option<i64>,
     dt: Option<f64>,
     snapshot_every: Option<i64>,
+}
+
+/// Parses a JSON document (an object) into `T`, refusing duplicate and unknown keys, with
+/// errors that name the key path (and line and column) in `file`.
+pub fn parse_document<T: serde::de::DeserializeOwned>(
+    text: &str,
+    file: &str,
+) -> Result<T, SceneError> {
+    let parse = |path: &str, message: String| SceneError::Parse {
+        file: file.to_string(),
+        path: path.to_string(),
+        message,
+    };
+    let value: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| parse("document", format!("malformed JSON: {e}")))?;
+    if !value.is_object() {
+        return Err(parse("document", "the document must be a JSON object".into()));
+    }
+    // Deserialise from the text itself (not the parsed value), so that duplicate keys are
+    // refused too and messages keep their line and column.
+    drop(value);
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        parse(
+            if path == "." { "document" } else { &path },
+            e.into_inner().to_string(),
+        )
+    })
+}
+
+/// Reads a file as text, with the error naming it.
+pub fn read_text(path: &Path) -> Result<String, SceneError> {
+    std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+        file: path.display().to_string(),
+        source,
+    })
 }
 
 struct Ctx<'a> {
@@ -237,28 +276,7 @@ impl Scene {
 
     /// Parses and validates scene JSON; `file` names the source in error messages.
     pub fn from_json(text: &str, file: &str) -> Result<Self, SceneError> {
-        let parse = |path: &str, message: String| SceneError::Parse {
-            file: file.to_string(),
-            path: path.to_string(),
-            message,
-        };
-        let value: serde_json::Value = serde_json::from_str(text)
-            .map_err(|e| parse("document", format!("malformed JSON: {e}")))?;
-        if !value.is_object() {
-            return Err(parse("document", "a scene must be a JSON object".into()));
-        }
-        // Deserialise from the text itself (not the parsed value), so that duplicate keys
-        // are refused too and messages keep their line and column.
-        drop(value);
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let raw: SceneFile = serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            SceneError::Parse {
-                file: file.to_string(),
-                path: if path == "." { "document".into() } else { path },
-                message: e.into_inner().to_string(),
-            }
-        })?;
+        let raw: SceneFile = parse_document(text, file)?;
         Self::from_file(&raw, file)
     }
 
@@ -270,7 +288,9 @@ impl Scene {
             Some(name) => Model::from_name(name).ok_or_else(|| {
                 cx.invalid(
                     "model",
-                    format!("unknown model {name:?} (known: \"fraige\", \"lammps-2025\")"),
+                    format!(
+                        "unknown model {name:?} (known: \"fraige\", \"lammps-develop\", \"lammps-2025\")"
+                    ),
                 )
             })?,
         };
@@ -367,13 +387,14 @@ impl Scene {
         let mut history = match raw.history {
             None => None,
             Some(h) => {
-                if model != Model::Fraige {
-                    return Err(
-                        cx.invalid("history", "friction history needs \"model\": \"fraige\"")
-                    );
+                if !model.has_work_tallies() {
+                    return Err(cx.invalid(
+                        "history",
+                        "friction history needs \"model\": \"fraige\" or \"lammps-develop\"",
+                    ));
                 }
                 let k_t = match h.k_t {
-                    Some(k) => Some(cx.at_least("history.k_t", k, 0.0, true)?),
+                    Some(k) => Some(cx.at_least("history.k_t", k, 0.0, false)?),
                     None => None,
                 };
                 Some(FrictionHistory {
@@ -391,15 +412,16 @@ impl Scene {
             };
             coeffs.set(e.types[0] as u32, e.types[1] as u32, c);
             pair_coeff_entries.push((e.types[0] as u32, e.types[1] as u32, c));
-            if let Some(k_t) = e.k_t {
-                let path = format!("pair_coeff[{k}].k_t");
-                let k_t = cx.at_least(&path, k_t, 0.0, true)?;
-                let h = history.as_mut().ok_or_else(|| {
-                    cx.invalid(
-                        path,
-                        "k_t needs a top-level \"history\" (and \"model\": \"fraige\")",
-                    )
-                })?;
+            let path = format!("pair_coeff[{k}].k_t");
+            if e.k_t.is_some() && history.is_none() {
+                return Err(cx.invalid(path, "k_t needs a top-level \"history\""));
+            }
+            if let Some(h) = history.as_mut() {
+                // As LAMMPS: an entry without k_t gets 2/7 of its own k_n (not history.k_t).
+                let k_t = match e.k_t {
+                    Some(k_t) => cx.at_least(&path, k_t, 0.0, false)?,
+                    None => 2.0 / 7.0 * c.k_n,
+                };
                 h.per_type
                     .push(((e.types[0] as u32, e.types[1] as u32), k_t));
             }

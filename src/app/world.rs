@@ -13,7 +13,7 @@ use super::rapier::pipeline::PhysicsPipeline;
 
 use crate::app::run::{snapshot, BodySnapshot, RunOutput, Snapshot};
 use crate::app::scene::{RunSpec, Scene};
-use crate::kernel::{BodyState, Model};
+use crate::kernel::BodyState;
 use crate::rapier::{DemError, DemSettings};
 
 /// A scene stepped through Rapier: the world, the stage and the run settings.
@@ -193,8 +193,8 @@ impl SceneWorld {
             time: step as f64 * to64(self.params.dt),
             pe: self.stage.pair_energy(),
             ke,
-            w_ja: (self.stage.model() == Model::Fraige).then_some(self.stage.work().0),
-            w_diss: (self.stage.model() == Model::Fraige).then_some(self.stage.work().1),
+            w_ja: self.stage.model().has_work_tallies().then_some(self.stage.work().0),
+            w_diss: self.stage.model().has_work_tallies().then_some(self.stage.work().1),
             bodies: states
                 .iter()
                 .map(|s| BodySnapshot {

@@ -29,6 +29,29 @@ pub fn shift_normal_law(r: f64, k_n: f64, k_na: f64, cutoff: f64) -> (f64, f64) 
     }
 }
 
+/// The normal law of Fraige et al. (Eq. 1) as the rewritten LAMMPS style and the corrected
+/// law use it: returns `(f_e, f_c, e)`, the elastic (repulsive, ≥ 0) and cohesive (attractive,
+/// ≤ 0) scalar forces at j_a = 1, and the energy.
+///
+/// f_e = −k_n·R for R < 0 (overlap); f_c = −k_na·(r_c − R) for R ≤ r_c, the overlap of the
+/// cohesive zones, which keeps growing when the surfaces deform; e = ½k_n·R²·[R < 0] −
+/// ½k_na·(r_c − R)², continuous and zero at r_c; nothing beyond r_c.
+#[inline]
+pub fn normal_force(r: f64, k_n: f64, k_na: f64, cutoff: f64) -> (f64, f64, f64) {
+    if r > cutoff {
+        return (0.0, 0.0, 0.0);
+    }
+    let gap = cutoff - r;
+    let f_c = -k_na * gap;
+    let mut e = -0.5 * k_na * gap * gap;
+    let mut f_e = 0.0;
+    if r < 0.0 {
+        f_e = -k_n * r;
+        e += 0.5 * k_n * r * r;
+    }
+    (f_e, f_c, e)
+}
+
 /// Normal and tangential parts of a relative velocity with respect to the direction `delta`.
 ///
 /// Returns `(v_n, v_t)` with v_n = (v·δ)δ/|δ|². A zero `delta` has no normal: everything is
@@ -86,6 +109,23 @@ pub fn point_velocity(v: Vector2<f64>, omega: f64, r: Vector2<f64>) -> Vector2<f
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn normal_force_is_continuous_with_consistent_energy() {
+        let (k_n, k_na, rc) = (100.0, 2.0, 0.1);
+        assert_eq!(normal_force(rc, k_n, k_na, rc).2, 0.0);
+        let (fe, fc, e) = normal_force(0.0, k_n, k_na, rc);
+        assert_eq!(fe, 0.0);
+        assert!((fc + k_na * rc).abs() < 1e-15);
+        assert!((e + 0.5 * k_na * rc * rc).abs() < 1e-15);
+        for &r in &[-0.3, -0.01, 0.03, 0.09] {
+            let h = 1e-6;
+            let de = (normal_force(r + h, k_n, k_na, rc).2 - normal_force(r - h, k_n, k_na, rc).2)
+                / (2.0 * h);
+            let (fe, fc, _) = normal_force(r, k_n, k_na, rc);
+            assert!((fe + fc + de).abs() < 1e-6, "r = {r}");
+        }
+    }
 
     #[test]
     fn shift_law_is_continuous_and_derivative_of_energy() {

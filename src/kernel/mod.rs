@@ -4,10 +4,12 @@
 pub mod body;
 pub mod contact;
 pub mod forces;
-pub mod fraige;
+pub mod develop;
+pub mod history;
 pub mod integrate;
 pub mod lammps2025;
 pub mod law;
+pub mod nearest;
 pub mod neighbor;
 pub mod pair;
 pub(crate) mod par;
@@ -16,7 +18,9 @@ pub mod shape;
 
 pub use body::{Body, BodyError, BodyState, Pose, Twist};
 pub use contact::{ContactKind, ContactRecord};
+pub use develop::Corrections;
 pub use forces::{ForceField, Forces, Reorder, WorkTally};
+pub use history::{HistoryStore, Spring};
 pub use integrate::{RotationRule, Simulation};
 pub use neighbor::VerletList;
 pub use params::{CoeffTable, FrictionHistory, Model, PairCoeff, PairStyle, ParamError};

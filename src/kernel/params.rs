@@ -8,8 +8,13 @@ pub enum Model {
     /// Exactly what LAMMPS 22 Jul 2025 `pair_style body/rounded/polygon` computes, quirks included.
     #[serde(rename = "lammps-2025")]
     Lammps2025,
-    /// The corrected Fraige law (the default): momentum-conserving, Coulomb friction,
-    /// continuous energy, optional friction history.
+    /// Exactly what the rewritten LAMMPS pair style (LAMMPS develop, the `history` keyword)
+    /// computes: nearest-point geometry, contacts and cohesive-zone interactions, one friction
+    /// force or one tangential spring per pair, work tallies.
+    #[serde(rename = "lammps-develop")]
+    LammpsDevelop,
+    /// The default: the rewritten LAMMPS law with the project's documented corrections
+    /// (`develop::Corrections::FRAIGE`).
     #[default]
     #[serde(rename = "fraige")]
     Fraige,
@@ -20,14 +25,25 @@ impl Model {
     pub fn name(self) -> &'static str {
         match self {
             Model::Lammps2025 => "lammps-2025",
+            Model::LammpsDevelop => "lammps-develop",
             Model::Fraige => "fraige",
         }
     }
+
+    /// Whether the law tallies the work of its non-conservative forces (`w_ja`, `w_diss`) and
+    /// can keep friction history: the rewritten LAMMPS law and its corrected form.
+    pub fn has_work_tallies(self) -> bool {
+        !matches!(self, Model::Lammps2025)
+    }
+
+    /// Every model, in the order of the README's table.
+    pub const ALL: [Model; 3] = [Model::Lammps2025, Model::LammpsDevelop, Model::Fraige];
 
     /// Parses a scene-file model name.
     pub fn from_name(name: &str) -> Option<Self> {
         match name {
             "lammps-2025" => Some(Model::Lammps2025),
+            "lammps-develop" => Some(Model::LammpsDevelop),
             "fraige" => Some(Model::Fraige),
             _ => None,
         }
@@ -143,10 +159,14 @@ impl CoeffTable {
     }
 }
 
-/// Friction history of the corrected law: a tangential spring per contact.
+/// Friction history (`lammps-develop`, `fraige`): one tangential spring per pair of bodies
+/// (LAMMPS's `history` keyword).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FrictionHistory {
-    /// Tangential stiffness for every type pair without an override; `None` = 2/7·k_n.
+    /// Tangential stiffness (≥ 0) of every type pair without an entry in `per_type`; `None` =
+    /// 2/7·k_n of the pair (LAMMPS's default). As in LAMMPS, a type pair given its own
+    /// coefficients should get its own `per_type` entry (the scene parser adds 2/7 of its k_n
+    /// when the entry names no `k_t`).
     pub k_t: Option<f64>,
     /// Per type pair overrides `((I, J), k_t)`, symmetric.
     pub per_type: Vec<((u32, u32), f64)>,

@@ -1,17 +1,16 @@
 //! The law dispatch: one candidate pair of memory slots evaluated by the scene's force law,
-//! with its roles (i = the lower body index), scratch and contact records.
+//! with its roles (i = the lower body index), scratch, springs and contact records.
 
 use nalgebra::Vector2;
 
 use crate::kernel::body::Twist;
-use crate::kernel::contact::{ContactKind, ContactRecord, EdgeGeom};
-use crate::kernel::fraige::{
-    self, AppliedContact, FraigeScratch, HistoryParams, HistoryStore, PairWork,
-};
+use crate::kernel::contact::{ContactRecord, EdgeGeom};
+use crate::kernel::develop::{self, Corrections, DevelopScratch, PairWork};
+use crate::kernel::history::{HistoryStore, Spring, SpringInput};
 use crate::kernel::lammps2025::{self, PairBody, PairResult, PairScratch};
 use crate::kernel::params::{CoeffTable, FrictionHistory, Model, PairStyle};
 
-/// What one pair evaluation contributes (the work tallies only for the corrected law).
+/// What one pair evaluation contributes (the work tallies only for the laws that keep them).
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct PairOut {
     pub(super) r: PairResult,
@@ -26,10 +25,9 @@ pub(super) struct Chunk {
     /// Sum of the chunk's pair energies, in pair order.
     pub(super) energy: f64,
     pub(super) lammps: PairScratch,
-    pub(super) fraige: FraigeScratch,
-    pub(super) applied: Vec<AppliedContact>,
+    pub(super) develop: DevelopScratch,
     pub(super) contacts: Vec<ContactRecord>,
-    pub(super) springs: Vec<fraige::Spring>,
+    pub(super) springs: Vec<Spring>,
 }
 
 /// Read-only view of everything a pair evaluation needs.
@@ -51,6 +49,8 @@ pub(super) struct PairContext<'a> {
     pub(super) body_type: &'a [u32],
     /// Body of each slot (empty: slot = body index).
     pub(super) body_of: &'a [u32],
+    /// Stable id of each body, by body index (empty: id = body index).
+    pub(super) ids: &'a [u64],
     pub(super) twists: &'a [Twist],
 }
 
@@ -97,55 +97,41 @@ pub(super) fn evaluate_one(
                     records,
                 );
             }
-            Model::Fraige => {
-                let history = ctx.history.map(|h| {
-                    let hp = HistoryParams {
-                        k_t: h.k_t_for(ti, tj, coeff.k_n),
-                        dt: ctx.history_dt,
-                    };
-                    (ctx.springs, &mut chunk.springs, hp)
+            Model::LammpsDevelop | Model::Fraige => {
+                let corrections = if ctx.model == Model::Fraige {
+                    Corrections::FRAIGE
+                } else {
+                    Corrections::NONE
+                };
+                let id = |k: usize| ctx.ids.get(k).map_or(k as u64, |&v| v);
+                let (id_i, id_j) = (id(tag_i), id(tag_j));
+                let spring = ctx.history.map(|h| SpringInput {
+                    xi: ctx.springs.lookup(id_i, id_j).unwrap_or_else(Vector2::zeros),
+                    k_t: h.k_t_for(ti, tj, coeff.k_n),
+                    dt: ctx.history_dt,
                 });
-                chunk.applied.clear();
-                let applied = if ctx.record {
-                    Some(&mut chunk.applied)
+                let records = if ctx.record {
+                    Some(&mut chunk.contacts)
                 } else {
                     None
                 };
-                o.r = fraige::evaluate_pair(
+                let out = develop::evaluate_pair(
                     &bi,
                     &bj,
                     ctx.style,
                     &coeff,
-                    &mut chunk.fraige,
-                    history,
-                    &mut o.work,
-                    applied,
+                    corrections,
+                    &mut chunk.develop,
+                    spring,
+                    records,
                 );
-                let both_disks = bi.is_disk() && bj.is_disk();
-                for a in &chunk.applied {
-                    let c = &a.candidate;
-                    let (owner, other) = if c.vertex_on_i {
-                        (tag_i, tag_j)
-                    } else {
-                        (tag_j, tag_i)
-                    };
-                    chunk.contacts.push(ContactRecord {
-                        kind: if both_disks {
-                            ContactKind::DiskDisk
-                        } else if c.vertex_vertex {
-                            ContactKind::VertexVertex
-                        } else {
-                            ContactKind::VertexEdge
-                        },
-                        body_a: owner,
-                        body_b: other,
-                        point_a: c.point,
-                        point_b: c.point,
-                        separation: c.separation,
-                        normal_law: a.normal_law,
-                        force_normal: a.force_normal,
-                        force_tangential: a.force_tangential,
-                        applied: true,
+                o.r = out.result;
+                o.work = out.work;
+                if let Some(xi) = out.spring {
+                    // Stored as seen from the lower id.
+                    chunk.springs.push(Spring {
+                        ids: (id_i.min(id_j), id_i.max(id_j)),
+                        xi: if id_i <= id_j { xi } else { -xi },
                     });
                 }
             }

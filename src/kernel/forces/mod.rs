@@ -13,7 +13,8 @@ use nalgebra::Vector2;
 
 use super::body::{rotate_vertex, Body, Pose, Twist};
 use super::contact::EdgeGeom;
-use super::fraige::{HistoryStore, PairWork};
+use super::develop::PairWork;
+use super::history::HistoryStore;
 use super::lammps2025::PairResult;
 use super::neighbor::VerletList;
 use super::params::{CoeffTable, FrictionHistory, Model, PairStyle};
@@ -75,6 +76,8 @@ pub struct ForceField {
     neighbors: VerletList,
     pair_evaluations: u64,
     springs: HistoryStore,
+    /// Stable id of each body by body index (empty: id = index): the friction springs' keys.
+    ids: Vec<u64>,
     incidence: Incidence,
     owner: OwnerSplit,
     results: Vec<PairResult>,
@@ -111,6 +114,7 @@ impl ForceField {
             sums: Forces::default(),
             reorder_scratch: ReorderScratch::default(),
             springs: HistoryStore::default(),
+            ids: Vec::new(),
             rounded: Vec::with_capacity(bodies.len()),
             enclosing: Vec::with_capacity(bodies.len()),
             bound: Vec::with_capacity(bodies.len()),
@@ -210,8 +214,7 @@ impl ForceField {
             .iter()
             .map(|c| {
                 c.lammps.memory_bytes()
-                    + c.fraige.memory_bytes()
-                    + h(&c.applied)
+                    + c.develop.memory_bytes()
                     + h(&c.contacts)
                     + h(&c.springs)
             })
@@ -232,6 +235,7 @@ impl ForceField {
             + self.sums.heap_bytes()
             + self.neighbors.memory_bytes()
             + self.springs.memory_bytes()
+            + h(&self.ids)
             + self.owner.heap_bytes()
             + h(&self.incidence.start)
             + h(&self.incidence.entries)
@@ -284,6 +288,24 @@ impl ForceField {
         &self.springs
     }
 
+    /// The springs, to restore a saved state (they are matched to pairs by the bodies' ids).
+    pub fn springs_mut(&mut self) -> &mut HistoryStore {
+        &mut self.springs
+    }
+
+    /// Gives the bodies stable ids (one per body, by body index; distinct): friction springs
+    /// are keyed by the ids of their two bodies, so a caller that renumbers its bodies (adds or
+    /// removes some) keeps every spring of the pairs that remain by keeping their ids. Without
+    /// ids a body's id is its index.
+    pub fn set_ids(&mut self, ids: Vec<u64>) {
+        self.ids = ids;
+    }
+
+    /// The stable id of body `k` (its index unless ids were given).
+    pub fn id(&self, k: usize) -> u64 {
+        self.ids.get(k).map_or(k as u64, |&v| v)
+    }
+
     /// Forces of the last evaluation.
     pub fn forces(&self) -> &Forces {
         &self.forces
@@ -329,7 +351,7 @@ impl ForceField {
                 .update(&self.centers, &self.reach[..n], self.style.cutoff);
         }
         let permuted = self.is_reordered();
-        let fraige = self.model == Model::Fraige;
+        let tallies = self.model.has_work_tallies();
         let pairs = self.neighbors.pairs();
         let nchunks = pairs.len().div_ceil(CHUNK);
         let parallel = pool.is_some() && nchunks > 1;
@@ -346,7 +368,7 @@ impl ForceField {
             }
             v.resize(len, T::default());
         }
-        let m = if fraige { n } else { 0 };
+        let m = if tallies { n } else { 0 };
         reset(&mut f.force, n, !parallel);
         reset(&mut f.torque, n, !parallel);
         reset(&mut f.ja_force, m, !parallel);
@@ -372,6 +394,7 @@ impl ForceField {
             bound: &self.bound,
             body_type: &self.body_type,
             body_of: &self.body_of,
+            ids: &self.ids,
             twists: if permuted {
                 &self.slot_twists[..n]
             } else {
@@ -399,7 +422,7 @@ impl ForceField {
             // resized.
             self.results.resize(pairs.len(), PairResult::default());
             self.work
-                .resize(if fraige { pairs.len() } else { 0 }, PairWork::default());
+                .resize(if tallies { pairs.len() } else { 0 }, PairWork::default());
         }
         if owned {
             let split = &self.owner;
@@ -472,7 +495,7 @@ impl ForceField {
         }
         if self.history.is_some() {
             self.springs
-                .replace_from(used.iter().map(|c| &c.springs[..]), !permuted);
+                .replace_from(used.iter().map(|c| &c.springs[..]));
         }
         if permuted {
             self.scatter_sums();

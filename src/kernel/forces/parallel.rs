@@ -5,7 +5,7 @@ use nalgebra::Vector2;
 
 use super::dispatch::{evaluate_one, Chunk, PairContext, PairOut};
 use super::Forces;
-use crate::kernel::fraige::PairWork;
+use crate::kernel::develop::PairWork;
 use crate::kernel::pair::PairResult;
 
 /// For each body, the pairs it belongs to in pair order (index << 1 | 1 if it is the pair's j),
