@@ -202,7 +202,10 @@ pub fn parse_document<T: serde::de::DeserializeOwned>(
     let value: serde_json::Value = serde_json::from_str(text)
         .map_err(|e| parse("document", format!("malformed JSON: {e}")))?;
     if !value.is_object() {
-        return Err(parse("document", "the document must be a JSON object".into()));
+        return Err(parse(
+            "document",
+            "the document must be a JSON object".into(),
+        ));
     }
     // Deserialise from the text itself (not the parsed value), so that duplicate keys are
     // refused too and messages keep their line and column.

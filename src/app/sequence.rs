@@ -104,7 +104,10 @@ pub fn run_sequence(seq: &SequenceFile, file: &str) -> Result<SequenceOutput, Sc
                     Err(invalid(at(key), format!("{v} is not a finite number")))
                 }
             };
-            let center = Vector2::new(finite("center", s.center[0])?, finite("center", s.center[1])?);
+            let center = Vector2::new(
+                finite("center", s.center[0])?,
+                finite("center", s.center[1])?,
+            );
             let phi = finite("theta", s.theta.unwrap_or(0.0))? - scene.states[b].theta;
             poses[b] = Pose {
                 center,

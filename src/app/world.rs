@@ -193,8 +193,16 @@ impl SceneWorld {
             time: step as f64 * to64(self.params.dt),
             pe: self.stage.pair_energy(),
             ke,
-            w_ja: self.stage.model().has_work_tallies().then_some(self.stage.work().0),
-            w_diss: self.stage.model().has_work_tallies().then_some(self.stage.work().1),
+            w_ja: self
+                .stage
+                .model()
+                .has_work_tallies()
+                .then_some(self.stage.work().0),
+            w_diss: self
+                .stage
+                .model()
+                .has_work_tallies()
+                .then_some(self.stage.work().1),
             bodies: states
                 .iter()
                 .map(|s| BodySnapshot {

@@ -316,7 +316,11 @@ fn vertex_against_core(
     contacts: &mut Vec<Contact>,
     mut records: Option<&mut Vec<ContactRecord>>,
 ) {
-    let (a, b) = if owner_is_i { (s.bi, s.bj) } else { (s.bj, s.bi) };
+    let (a, b) = if owner_is_i {
+        (s.bi, s.bj)
+    } else {
+        (s.bj, s.bi)
+    };
     let rmin = a.rr.min(b.rr);
     let cd = a.rr + b.rr;
     let reach = b.er + b.rr + a.rr + style.cutoff;
@@ -442,7 +446,11 @@ fn contact_force(
     style: &PairStyle,
     history: bool,
 ) {
-    let (owner, other) = if c.owner_is_i { (s.bi, s.bj) } else { (s.bj, s.bi) };
+    let (owner, other) = if c.owner_is_i {
+        (s.bi, s.bj)
+    } else {
+        (s.bj, s.bi)
+    };
     let pc = contact_point(c.x_v, c.x_e, c.n, owner.rr, other.rr);
     s.out.result.energy += c.energy;
     let f = c.n * c.fe + c.n * c.fc * j_a;
@@ -467,7 +475,11 @@ fn damping_friction(
     style: &PairStyle,
     history: bool,
 ) -> Vector2<f64> {
-    let (owner, other) = if owner_is_i { (s.bi, s.bj) } else { (s.bj, s.bi) };
+    let (owner, other) = if owner_is_i {
+        (s.bi, s.bj)
+    } else {
+        (s.bj, s.bi)
+    };
     let v_rel = law::point_velocity(owner.velocity, owner.omega, pc - owner.center)
         - law::point_velocity(other.velocity, other.omega, pc - other.center);
     let v_n = n * v_rel.dot(&n);
@@ -551,7 +563,11 @@ fn contact_record(
         point_b: c.x_e,
         separation: c.separation,
         normal_law: f_law,
-        force_normal: if applied { c.n * f_law } else { Vector2::zeros() },
+        force_normal: if applied {
+            c.n * f_law
+        } else {
+            Vector2::zeros()
+        },
         force_tangential: Vector2::zeros(),
         applied,
     }

@@ -3,8 +3,8 @@
 
 pub mod body;
 pub mod contact;
-pub mod forces;
 pub mod develop;
+pub mod forces;
 pub mod history;
 pub mod integrate;
 pub mod lammps2025;

@@ -16,7 +16,15 @@ pub fn fixture_dir() -> PathBuf {
 
 /// Reads a fixture JSON file (panics with the path if missing: fixtures are part of the repo).
 pub fn read_fixture(rel: &str) -> Value {
-    let path = fixture_dir().join(rel);
+    read_fixture_in("lammps-2025", rel)
+}
+
+/// Reads `tests/fixtures/SET/REL` (a fixture set: `lammps-2025`, `lammps-develop`, ...).
+pub fn read_fixture_in(set: &str, rel: &str) -> Value {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(set)
+        .join(rel);
     let text = std::fs::read_to_string(&path)
         .unwrap_or_else(|e| panic!("fixture {} missing: {e}", path.display()));
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("fixture {}: {e}", path.display()))

@@ -106,7 +106,10 @@ pub(super) fn evaluate_one(
                 let id = |k: usize| ctx.ids.get(k).map_or(k as u64, |&v| v);
                 let (id_i, id_j) = (id(tag_i), id(tag_j));
                 let spring = ctx.history.map(|h| SpringInput {
-                    xi: ctx.springs.lookup(id_i, id_j).unwrap_or_else(Vector2::zeros),
+                    xi: ctx
+                        .springs
+                        .lookup(id_i, id_j)
+                        .unwrap_or_else(Vector2::zeros),
                     k_t: h.k_t_for(ti, tj, coeff.k_n),
                     dt: ctx.history_dt,
                 });

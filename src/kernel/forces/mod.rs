@@ -213,10 +213,7 @@ impl ForceField {
             .chunks
             .iter()
             .map(|c| {
-                c.lammps.memory_bytes()
-                    + c.develop.memory_bytes()
-                    + h(&c.contacts)
-                    + h(&c.springs)
+                c.lammps.memory_bytes() + c.develop.memory_bytes() + h(&c.contacts) + h(&c.springs)
             })
             .sum();
         h(&self.rounded)
