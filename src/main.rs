@@ -4,7 +4,7 @@
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use rapier_dem::app::{cli, export, run::Engine};
+use rapier_dem::app::{cli, run::Engine};
 
 #[derive(Parser)]
 #[command(
@@ -95,6 +95,10 @@ enum Command {
         /// Steps to run (default: the scene's `steps`).
         #[arg(long)]
         steps: Option<u64>,
+        /// Write the scene with this law instead of its own (`lammps-develop` exports a
+        /// `fraige` scene as the rewritten LAMMPS law, without the project's corrections).
+        #[arg(long, value_name = "MODEL")]
+        model: Option<String>,
     },
     /// Integrate the scene as `run` does and write a Rerun recording (.rrd).
     #[cfg(feature = "rerun")]
@@ -133,9 +137,12 @@ fn main() -> ExitCode {
             threads,
             matches!(rotation, RotationArg::Rapier),
         ),
-        Command::ExportLammps { scene, dir, steps } => {
-            export::export_lammps(&scene, &dir, steps).map_err(cli::CliError::from)
-        }
+        Command::ExportLammps {
+            scene,
+            dir,
+            steps,
+            model,
+        } => cli::export(&scene, &dir, steps, model.as_deref()),
         #[cfg(feature = "rerun")]
         Command::Record {
             scene,

@@ -179,3 +179,64 @@ fn trajectory_pile_with_history_matches_the_develop_source() {
 fn trajectory_cluster_with_history_matches_the_develop_source() {
     trajectory("traj_cluster_37");
 }
+
+/// Where the develop source aborts ("A vertex of a body touches the core", distance exactly 0;
+/// the oracle exits with status 3 on each case here) the kernel takes the normal of the nearest
+/// edge line (a polygon), the perpendicular toward the other body (a rod) or the direction to
+/// the other body's centre (a disk): the limit from outside, so the forces there equal those
+/// 1e-9 away to 1e-6 (the law's own normal (p − h)/|p − h| carries a rounding noise of
+/// 1e-16/1e-9 there). Two disks at one centre have no normal: no force (LAMMPS gives NaN), the
+/// energy of the law at R = −(r₁ + r₂).
+#[test]
+fn where_the_source_aborts_the_forces_are_the_limit_from_outside() {
+    use rapier_dem::app::scene::Scene;
+    let square = |x: f64, y: f64| {
+        serde_json::json!({"center": [x, y], "rounded_radius": 0.1, "mass": 1.0,
+            "vertices": [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]], "omega": 0.3})
+    };
+    let rod = |x: f64, y: f64| {
+        serde_json::json!({"center": [x, y], "vertices": [[-0.625, 0.0], [0.625, 0.0]],
+            "rounded_radius": 0.1, "mass": 1.0, "velocity": [0.2, 0.1]})
+    };
+    let disk = |x: f64, y: f64| {
+        serde_json::json!({"center": [x, y], "vertices": [[0.0, 0.0]], "rounded_radius": 0.3,
+            "mass": 1.0, "velocity": [0.0, -0.4]})
+    };
+    let forces = |bodies: Vec<Value>| {
+        let s = serde_json::json!({"model": "lammps-develop",
+            "params": {"c_n": 0.5, "c_t": 0.2, "mu": 0.3, "delta_ua": 0.5, "cutoff": 0.05,
+                       "k_n": 100.0, "k_na": 2.0}, "bodies": bodies});
+        forces_of(&Scene::from_json(&s.to_string(), "abort").unwrap())
+    };
+    let eps = 1e-9;
+    // Exactly representable: a corner of B on A's edge and A's corner on B's edge; a rod's end
+    // on A's edge; a disk's centre on it; a square's corner on a rod.
+    let cases: Vec<(Vec<Value>, Vec<Value>)> = vec![
+        (
+            vec![square(0.0, 0.0), square(1.0, 0.6)],
+            vec![square(0.0, 0.0), square(1.0 + eps, 0.6)],
+        ),
+        (
+            vec![square(0.0, 0.0), rod(1.125, 0.25)],
+            vec![square(0.0, 0.0), rod(1.125 + eps, 0.25)],
+        ),
+        (
+            vec![square(0.0, 0.0), disk(0.5, 0.125)],
+            vec![square(0.0, 0.0), disk(0.5 + eps, 0.125)],
+        ),
+        (
+            vec![rod(0.0, 0.0), square(0.25, 0.5)],
+            vec![rod(0.0, 0.0), square(0.25, 0.5 + eps)],
+        ),
+    ];
+    for (k, (on, near)) in cases.into_iter().enumerate() {
+        let (a, b) = (forces(on), forces(near));
+        assert!(b.bodies.iter().any(|f| f.fx.abs() + f.fy.abs() > 1.0), "case {k}: no contact");
+        common::compare_forces(&a, &b, 1e-6).unwrap_or_else(|e| panic!("case {k}: {e}"));
+    }
+    let two = forces(vec![disk(1.0, 2.0), disk(1.0, 2.0)]);
+    let r = -0.6f64;
+    let expected = 0.5 * 100.0 * r * r - 0.5 * 2.0 * (0.05 - r) * (0.05 - r);
+    assert!((two.pe - expected).abs() < 1e-15, "{} vs {expected}", two.pe);
+    assert!(two.bodies.iter().all(|f| f.fx == 0.0 && f.fy == 0.0 && f.tz == 0.0));
+}

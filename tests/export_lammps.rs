@@ -483,3 +483,86 @@ fn lammps_runs_the_export_to_the_same_energies() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A `lammps-develop` scene with history exports the rewritten style's commands: `history`,
+/// the k_t of `pair_coeff * *` and of every entry (2/7 of its own k_n where the scene gives
+/// none, as LAMMPS), and the work terms; read back by the project's LAMMPS input reader, every
+/// value equals the scene's bit for bit. A `fraige` scene is refused with the corrections named,
+/// and `--model lammps-develop` writes it as the rewritten law.
+#[test]
+fn develop_scene_exports_the_history_commands() {
+    use rapier_dem::app::lammps_io::read_input;
+    let d = temp_dir("develop");
+    let mut v = mixed_scene();
+    v["model"] = json!("lammps-develop");
+    v["history"] = json!({"k_t": 123.25});
+    v["pair_coeff"] = json!([
+        {"types": [1, 2], "k_n": 80.5, "k_na": 1.5, "k_t": 9.75},
+        {"types": [2, 3], "k_n": 70.0, "k_na": 0.5}
+    ]);
+    let scene = write_scene(&d, "develop.json", &v);
+    let (_, input) = rust_export(&scene, &d.join("out"), None);
+    let script = read_input(&input, "in.scene").unwrap();
+    let ps = script.pair_style.as_ref().unwrap();
+    let p = &v["params"];
+    assert!(ps.history, "{input}");
+    for (x, key) in [
+        (ps.c_n, "c_n"),
+        (ps.c_t, "c_t"),
+        (ps.mu, "mu"),
+        (ps.delta_ua, "delta_ua"),
+        (ps.cutoff, "cutoff"),
+    ] {
+        assert_eq!(x.to_bits(), p[key].as_f64().unwrap().to_bits(), "{key}");
+    }
+    let table = script.pair_coeff_table(3).unwrap();
+    let get = |i: u32, j: u32| table.iter().find(|c| (c.i, c.j) == (i, j)).unwrap().clone();
+    let all = get(1, 1);
+    assert_eq!(
+        (all.k_n, all.k_na, all.k_t),
+        (
+            p["k_n"].as_f64().unwrap(),
+            p["k_na"].as_f64().unwrap(),
+            Some(123.25)
+        )
+    );
+    assert_eq!((get(1, 2).k_n, get(1, 2).k_t), (80.5, Some(9.75)));
+    assert_eq!(get(2, 3).k_t, Some(2.0 / 7.0 * 70.0));
+    assert!(
+        input.contains("compute w all pair body/rounded/polygon"),
+        "{input}"
+    );
+    assert!(
+        input.contains("thermo_style custom step ke pe c_w[1] c_w[2]"),
+        "{input}"
+    );
+
+    // fraige: refused, naming the corrections; written as the rewritten law on request.
+    v["model"] = json!("fraige");
+    let scene = write_scene(&d, "fraige.json", &v);
+    let out = run(Command::new(BIN)
+        .arg("export-lammps")
+        .arg(&scene)
+        .arg(d.join("no")));
+    assert_eq!(out.status.code(), Some(2));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("capped by its own elastic force") && err.contains("--model lammps-develop"),
+        "{err}"
+    );
+    assert!(!d.join("no").exists());
+    let out = run(Command::new(BIN)
+        .args(["export-lammps"])
+        .arg(&scene)
+        .arg(d.join("as-develop"))
+        .args(["--model", "lammps-develop"]));
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let written = std::fs::read_to_string(d.join("as-develop/in.scene")).unwrap();
+    assert_eq!(
+        written.replace(&d.join("as-develop").display().to_string(), "X"),
+        input.replace(
+            &d.join("out").canonicalize().unwrap().display().to_string(),
+            "X"
+        )
+    );
+}

@@ -13,6 +13,9 @@ pub enum CliError {
     /// The requested engine is not available in this build.
     #[error("engine {0} is not available in this build")]
     EngineUnavailable(&'static str),
+    /// A command-line argument is invalid.
+    #[error("{0}")]
+    Usage(String),
     /// The run produced a non-finite number.
     #[error("{0}")]
     NonFinite(String),
@@ -44,6 +47,24 @@ pub fn forces(path: &str) -> Result<String, CliError> {
         std::iter::once(out.pe).chain(out.bodies.iter().flat_map(|b| [b.fx, b.fy, b.tz])),
     )?;
     Ok(serde_json::to_string(&out).expect("plain data serialises"))
+}
+
+/// `rapier-dem export-lammps SCENE.json DIR [--steps S] [--model M]`.
+pub fn export(
+    path: &str,
+    dir: &str,
+    steps: Option<u64>,
+    model: Option<&str>,
+) -> Result<String, CliError> {
+    let model = match model {
+        None => None,
+        Some(name) => Some(crate::kernel::Model::from_name(name).ok_or_else(|| {
+            CliError::Usage(format!(
+                "--model {name:?}: unknown (known: \"lammps-2025\", \"lammps-develop\")"
+            ))
+        })?),
+    };
+    Ok(super::export::export_lammps(path, dir, steps, model)?)
 }
 
 /// `rapier-dem sequence SEQ.json`: the states of a sequence file evaluated in order, springs

@@ -35,10 +35,12 @@ pub enum ExportError {
     #[error(transparent)]
     Scene(#[from] SceneError),
     /// The scene uses the corrected law, which LAMMPS does not have.
-    #[error("{file}: model: \"fraige\" (the corrected law, also the default when \"model\" is absent) is not in LAMMPS: only \"model\": \"lammps-2025\" scenes can be exported")]
+    #[error("{file}: model: \"fraige\" (the default when \"model\" is absent) is the rewritten LAMMPS law with corrections no LAMMPS has ({corrections}): export it as that law with --model lammps-develop (for a LAMMPS built from the develop branch), or give the scene \"model\": \"lammps-2025\" or \"lammps-develop\"")]
     Fraige {
         /// Scene file.
         file: String,
+        /// The corrections, named.
+        corrections: String,
     },
     /// The scene has no bodies (LAMMPS needs at least one atom).
     #[error("{file}: bodies: the scene has no bodies, nothing to export")]
@@ -173,22 +175,38 @@ fn read_data_line(data_path: &str) -> Result<String, ExportError> {
     Ok(format!("read_data {word}"))
 }
 
+/// The corrections of `fraige` that no LAMMPS has, named for the refusal message.
+pub fn fraige_corrections() -> &'static str {
+    "Coulomb friction without history at every applied contact, capped by its own elastic force"
+}
+
 /// The data file and input script that run `steps` steps of `dt` of `scene` in LAMMPS
 /// (`data_path`: the data file as written on the `read_data` line; `file` names the scene in
-/// errors). Refuses the corrected law, an empty scene, `steps` outside 1..=[`MAX_STEPS`], a bad
-/// `dt` and numbers that overflow.
+/// errors). `model` overrides the scene's law (`Some(Model::LammpsDevelop)` writes a `fraige`
+/// scene as the rewritten LAMMPS law). Refuses the corrected law, an empty scene, `steps`
+/// outside 1..=[`MAX_STEPS`], a bad `dt` and numbers that overflow.
+///
+/// A `lammps-2025` scene runs in LAMMPS 22 Jul 2025 and earlier releases. A `lammps-develop`
+/// scene needs a LAMMPS built from the develop branch with the rewritten
+/// `pair_style body/rounded/polygon` (the `history` keyword): its input adds `history` when the
+/// scene has friction history, the k_t of every `pair_coeff`, and the pair style's work terms
+/// (`compute pair body/rounded/polygon`, printed as `c_w[1] c_w[2]` = w_ja, w_diss).
 pub fn lammps_files(
     scene: &Scene,
+    model: Option<Model>,
     steps: u64,
     dt: f64,
     data_path: &str,
     file: &str,
 ) -> Result<LammpsFiles, ExportError> {
-    if scene.model == Model::Fraige {
+    let model = model.unwrap_or(scene.model);
+    if model == Model::Fraige {
         return Err(ExportError::Fraige {
             file: file.to_string(),
+            corrections: fraige_corrections().to_string(),
         });
     }
+    let develop = model == Model::LammpsDevelop;
     if scene.bodies.is_empty() {
         return Err(ExportError::NoBodies {
             file: file.to_string(),
@@ -353,23 +371,49 @@ pub fn lammps_files(
         "neigh_modify delay 0 every 1 check yes".into(),
         "comm_modify vel yes".into(),
         format!(
-            "pair_style body/rounded/polygon {} {} {} {} {}",
+            "pair_style body/rounded/polygon {} {} {} {} {}{}",
             r(style.c_n),
             r(style.c_t),
             r(style.mu),
             r(style.delta_ua),
-            r(style.cutoff)
+            r(style.cutoff),
+            if develop && scene.history.is_some() {
+                " history"
+            } else {
+                ""
+            }
         ),
     ];
+    // The rewritten style's fifth coefficient, k_t: written with history (LAMMPS's default is
+    // 2/7 of each entry's own k_n, which the scene's k_t values already are where not given).
+    let k_t = |i: u32, j: u32, k_n: f64, default_entry: bool| -> String {
+        match (&scene.history, develop) {
+            (Some(h), true) => {
+                let k = if default_entry {
+                    h.k_t.unwrap_or(2.0 / 7.0 * k_n)
+                } else {
+                    h.k_t_for(i, j, k_n)
+                };
+                format!(" {}", r(k))
+            }
+            _ => String::new(),
+        }
+    };
     let default = scene.default_coeff();
     cmds.push(format!(
-        "pair_coeff * * {} {}",
+        "pair_coeff * * {} {}{}",
         r(default.k_n),
-        r(default.k_na)
+        r(default.k_na),
+        k_t(0, 0, default.k_n, true)
     ));
     for &(a, b, c) in scene.pair_coeff_entries() {
         let (a, b) = (a.min(b), a.max(b));
-        cmds.push(format!("pair_coeff {a} {b} {} {}", r(c.k_n), r(c.k_na)));
+        cmds.push(format!(
+            "pair_coeff {a} {b} {} {}{}",
+            r(c.k_n),
+            r(c.k_na),
+            k_t(a, b, c.k_n, false)
+        ));
     }
     let mobile: Vec<String> = bodies
         .iter()
@@ -395,7 +439,12 @@ pub fn lammps_files(
     }
     cmds.push("fix 3 all enforce2d".into());
     cmds.push(format!("timestep {}", r(dt)));
-    cmds.push("thermo_style custom step ke pe".into());
+    if develop {
+        cmds.push("compute w all pair body/rounded/polygon".into());
+        cmds.push("thermo_style custom step ke pe c_w[1] c_w[2]".into());
+    } else {
+        cmds.push("thermo_style custom step ke pe".into());
+    }
     cmds.push("thermo_modify norm no".into());
     cmds.push(format!("thermo {steps}"));
     cmds.push(format!("run {steps}"));
@@ -417,6 +466,7 @@ pub fn export_lammps(
     scene_path: &str,
     dir: impl AsRef<Path>,
     steps: Option<u64>,
+    model: Option<Model>,
 ) -> Result<String, ExportError> {
     let scene = Scene::from_path(scene_path)?;
     let steps = match (steps, scene.steps()) {
@@ -463,7 +513,7 @@ pub fn export_lammps(
     let data_str = data_path
         .to_str()
         .ok_or_else(|| ExportError::Path(data_path.display().to_string()))?;
-    let mut files = lammps_files(&scene, steps, dt, data_str, scene_path)?;
+    let mut files = lammps_files(&scene, model, steps, dt, data_str, scene_path)?;
     std::fs::create_dir_all(&abs).map_err(io(dir, "cannot create the output directory"))?;
     // Now that DIR exists, name it without `..` or symlinks.
     let (data_path, input_path) = match abs.canonicalize() {
