@@ -42,22 +42,30 @@ use super::params::{PairCoeff, PairStyle};
 /// that shows the difference on both laws and the closed form it restores.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Corrections {
-    /// Coulomb friction without history at every applied contact, capped by that contact's
-    /// own μ·f_e, so the pair's limit is μ·Σf_e and a face-on block slides at
-    /// a = g(sin θ − μ cos θ) minus its viscous terms. LAMMPS develop applies one such force
-    /// per pair, at the deepest applied contact and capped by that contact's f_e alone: half of
-    /// μ·N for a block resting face-on on two equally loaded contacts.
-    pub coulomb_per_contact: bool,
+    /// Without history, the pair's one Coulomb friction force (at the deepest applied contact)
+    /// is capped by μ·Σf_e over the applied contacts, the pair's elastic normal force, as the
+    /// spring of the history branch is: a face-on block on an incline then slides at
+    /// a = g(sin θ − μ cos θ) − (its viscous terms)/m. LAMMPS develop caps it by the deepest
+    /// contact's f_e alone: half of μ·N for a block resting face-on on two equally loaded
+    /// contacts.
+    pub pair_coulomb_cap: bool,
+    /// The normal of a vertex in front of an edge's interior is the edge's outward normal
+    /// (a rod's perpendicular), not (p − h)/|p − h|: the same in exact arithmetic, but exact
+    /// when p is within rounding of the core, where LAMMPS's quotient is rounding noise (and
+    /// LAMMPS aborts at distance 0): the force is continuous across the core's surface.
+    pub edge_normals: bool,
 }
 
 impl Corrections {
     /// None: exactly the rewritten LAMMPS law.
     pub const NONE: Self = Self {
-        coulomb_per_contact: false,
+        pair_coulomb_cap: false,
+        edge_normals: false,
     };
     /// All of them: the `fraige` law.
     pub const FRAIGE: Self = Self {
-        coulomb_per_contact: true,
+        pair_coulomb_cap: true,
+        edge_normals: true,
     };
 }
 
@@ -216,8 +224,9 @@ pub fn evaluate_pair(
     } else if !bi.separated_from(bj, r, bi.rr + bj.rr + style.cutoff) {
         let cs = &mut scratch.contacts;
         cs.clear();
-        vertex_against_core(&mut s, true, style, coeff, cs, records.as_deref_mut());
-        vertex_against_core(&mut s, false, style, coeff, cs, records.as_deref_mut());
+        let en = corrections.edge_normals;
+        vertex_against_core(&mut s, true, style, coeff, en, cs, records.as_deref_mut());
+        vertex_against_core(&mut s, false, style, coeff, en, cs, records.as_deref_mut());
         if !cs.is_empty() {
             let rmin = bi.rr.min(bj.rr);
             let (m0, n0, j_a) = choose_contacts(cs, rmin, style.delta_ua);
@@ -231,14 +240,18 @@ pub fn evaluate_pair(
                     [true, false]
                 };
             }
-            if history || corrections.coulomb_per_contact {
+            if history {
                 friction = [true, true];
             }
             let chosen = [Some(m0), n0];
+            // The elastic force that caps the Coulomb friction: the friction contact's own
+            // (LAMMPS), or the pair's (corrected).
+            let pair_fe: f64 = chosen.iter().flatten().map(|&k| (cs[k].n * cs[k].fe).norm()).sum();
             for (k, c) in chosen.iter().enumerate() {
                 if let Some(c) = *c {
                     let c = cs[c];
-                    contact_force(&mut s, &c, j_a, friction[k], style, history);
+                    let cap_fe = corrections.pair_coulomb_cap.then_some(pair_fe);
+                    contact_force(&mut s, &c, j_a, friction[k], cap_fe, style, history);
                     if let Some(rec) = records.as_deref_mut() {
                         rec.push(contact_record(bi, bj, &c, j_a, true));
                     }
@@ -286,7 +299,7 @@ fn disk_disk(
     let n = del / rij;
     let pc = contact_point(bi.center, bj.center, n, bi.rr, bj.rr);
     if separation <= EPS * rmin {
-        f_t = damping_friction(s, true, pc, n, fe, true, style, history);
+        f_t = damping_friction(s, true, pc, n, fe, fe, true, style, history);
     }
     if let Some(rec) = records {
         rec.push(ContactRecord {
@@ -308,11 +321,13 @@ fn disk_disk(
 /// body's core: cohesive-zone interactions act at once, contacts go to `contacts`.
 /// Vertex–vertex interactions are taken in the first call (`owner_is_i`) only, and only when
 /// each vertex is the other's nearest feature.
+#[allow(clippy::too_many_arguments)]
 fn vertex_against_core(
     s: &mut Sums,
     owner_is_i: bool,
     style: &PairStyle,
     coeff: &PairCoeff,
+    edge_normals: bool,
     contacts: &mut Vec<Contact>,
     mut records: Option<&mut Vec<ContactRecord>>,
 ) {
@@ -331,7 +346,7 @@ fn vertex_against_core(
         if (x_v - b.center).norm() > reach {
             continue;
         }
-        let near: Nearest = nearest_point(b, x_v, cd + style.cutoff, toward_a);
+        let near: Nearest = nearest_point(b, x_v, cd + style.cutoff, toward_a, edge_normals);
         let separation = near.dist - cd;
         if separation > style.cutoff {
             continue;
@@ -342,7 +357,7 @@ fn vertex_against_core(
                 continue;
             }
             if a.verts.len() > 1 {
-                let back = nearest_point(a, b.verts[ib], f64::INFINITY, -toward_a);
+                let back = nearest_point(a, b.verts[ib], f64::INFINITY, -toward_a, edge_normals);
                 if back.vertex != Some(ia) {
                     continue;
                 }
@@ -437,12 +452,14 @@ fn contact_point(
 }
 
 /// An applied contact: f_e + j_a·f_c along the normal at the contact point (Eq. 1, 5), the
-/// j_a excess tallied, then damping and friction there.
+/// j_a excess tallied, then damping and friction there (the Coulomb limit μ·`cap_fe`, by
+/// default the contact's own f_e).
 fn contact_force(
     s: &mut Sums,
     c: &Contact,
     j_a: f64,
     friction: bool,
+    cap_fe: Option<f64>,
     style: &PairStyle,
     history: bool,
 ) {
@@ -457,13 +474,14 @@ fn contact_force(
     s.apply(c.owner_is_i, f, pc, pc);
     s.tally_ja(c.owner_is_i, c.n * c.fc * (j_a - 1.0), pc);
     let fne = (c.n * c.fe).norm();
-    damping_friction(s, c.owner_is_i, pc, c.n, fne, friction, style, history);
+    let cap = cap_fe.unwrap_or(fne);
+    damping_friction(s, c.owner_is_i, pc, c.n, fne, cap, friction, style, history);
 }
 
 /// Damping −c_n·v_n − c_t·v_t at the contact point `pc` (normal `n` toward the owner), plus
-/// Coulomb friction −min(μ·f_e, c_t·|v_t|)·v̂_t (Eq. 4) if `friction`; with history the
-/// contact's f_e-weighted point, velocity and normal go to the pair's spring instead.
-/// Returns the tangential force on the owner.
+/// Coulomb friction −min(μ·f_cap, c_t·|v_t|)·v̂_t (Eq. 4) if `friction` and the contact's
+/// f_e = `fne` > 0; with history the contact's f_e-weighted point, velocity and normal go to
+/// the pair's spring instead. Returns the tangential force on the owner.
 #[allow(clippy::too_many_arguments)]
 fn damping_friction(
     s: &mut Sums,
@@ -471,6 +489,7 @@ fn damping_friction(
     pc: Vector2<f64>,
     n: Vector2<f64>,
     fne: f64,
+    f_cap: f64,
     friction: bool,
     style: &PairStyle,
     history: bool,
@@ -496,7 +515,7 @@ fn damping_friction(
     } else if friction && fne > 0.0 {
         let speed = v_t.norm();
         if speed > 0.0 {
-            f_t -= v_t * ((style.mu * fne).min(style.c_t * speed) / speed);
+            f_t -= v_t * ((style.mu * f_cap).min(style.c_t * speed) / speed);
         }
     }
     s.dissipate(owner_is_i, f_n + f_t, pc);

@@ -49,7 +49,17 @@ pub fn edge_normal(b: &PairBody, e: usize) -> Vector2<f64> {
 /// normal is, documented: a polygon's outward normal of its nearest edge line; a rod's
 /// perpendicular on the side of `toward`; a disk's `toward` (+x if zero). `toward` is the
 /// direction from `b`'s centre to the body p belongs to.
-pub fn nearest_point(b: &PairBody, p: Vector2<f64>, dcut: f64, toward: Vector2<f64>) -> Nearest {
+///
+/// With `edge_normals` (the corrected law) the normal of a point in front of an edge's
+/// interior is the edge's outward normal (a rod's perpendicular on p's side) instead of
+/// (p − h)/|p − h|: equal in exact arithmetic, exact where p is within rounding of the core.
+pub fn nearest_point(
+    b: &PairBody,
+    p: Vector2<f64>,
+    dcut: f64,
+    toward: Vector2<f64>,
+    edge_normals: bool,
+) -> Nearest {
     let v = b.verts;
     let n_edges = b.num_edges();
     // A disk (no edge): its single vertex.
@@ -104,6 +114,7 @@ pub fn nearest_point(b: &PairBody, p: Vector2<f64>, dcut: f64, toward: Vector2<f
     // The nearest point over the edges p is in front of (for a convex polygon: the nearest
     // edge, or both edges at the nearest vertex); every edge of a rod.
     let mut vertex = (n_edges == 0).then_some(nearest_vertex);
+    let mut edge = usize::MAX;
     let mut first = true;
     for e in 0..n_edges {
         let (i1, i2) = (e, (e + 1) % v.len());
@@ -127,11 +138,14 @@ pub fn nearest_point(b: &PairBody, p: Vector2<f64>, dcut: f64, toward: Vector2<f
             first = false;
             dmin = d2;
             vertex = qv;
+            edge = e;
             h = q;
         }
     }
     let d = dmin.sqrt();
-    let normal = if d > 0.0 {
+    let normal = if edge_normals && vertex.is_none() && edge != usize::MAX {
+        interior_normal(b, edge, p - h, toward)
+    } else if d > 0.0 {
         (p - h) / d
     } else {
         on_core_normal(b, emax, toward)
@@ -141,6 +155,22 @@ pub fn nearest_point(b: &PairBody, p: Vector2<f64>, dcut: f64, toward: Vector2<f
         normal,
         dist: d,
         vertex,
+    }
+}
+
+/// The normal of a point in front of edge `e`'s interior (offset `off` = p − h): the edge's
+/// outward normal, or for a rod the perpendicular on p's side (`toward` if p is on the rod).
+fn interior_normal(b: &PairBody, e: usize, off: Vector2<f64>, toward: Vector2<f64>) -> Vector2<f64> {
+    if b.verts.len() > 2 {
+        return edge_normal(b, e);
+    }
+    let side = Vector2::new(-b.edges[e].dir.y, b.edges[e].dir.x);
+    let s = side.dot(&off);
+    let s = if s != 0.0 { s } else { side.dot(&toward) };
+    if s < 0.0 {
+        -side
+    } else {
+        side
     }
 }
 
