@@ -10,10 +10,20 @@ fn scene(model: &str, c_n: f64) -> Value {
         json!({"center": [x, y], "theta": 0.1 * x, "vertices": [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]],
                "rounded_radius": 0.05, "mass": 1.0, "velocity": [vx, 0.0], "omega": w})
     };
+    let disk = |x: f64, y: f64, r: f64, vx: f64, vy: f64| {
+        json!({"center": [x, y], "vertices": [[0.0, 0.0]], "rounded_radius": r, "mass": 1.0,
+               "velocity": [vx, vy], "omega": 0.4})
+    };
+    // Disks on and against a slab: every interaction changes continuously (no corner of one
+    // polygon passes another's: those switch the contact model's rules, see the validation
+    // audit), so KE + PE − w_ja − w_diss is conserved to O(dt²).
+    let slab = json!({"center": [0.0, -0.45], "vertices": [[-2.0, -0.4], [2.0, -0.4], [2.0, 0.4], [-2.0, 0.4]],
+                      "rounded_radius": 0.05, "mass": 4.0, "velocity": [0.05, 0.0]});
+    let _ = sq;
     json!({
         "model": model,
         "params": {"c_n": c_n, "c_t": 0.5, "mu": 0.3, "delta_ua": 0.2, "cutoff": 0.1, "k_n": 1000.0, "k_na": 50.0},
-        "bodies": [sq(-0.6, 0.0, 0.3, 0.2), sq(0.6, 0.05, -0.3, -0.1), sq(0.0, 1.15, 0.0, 0.0), sq(1.8, 0.9, -0.2, 0.5)],
+        "bodies": [slab, disk(-0.6, 0.33, 0.35, 0.3, -0.2), disk(0.1, 0.32, 0.3, -0.3, -0.1), disk(-0.25, 0.95, 0.3, 0.0, -0.3), disk(1.2, 0.5, 0.25, -0.4, -0.3)],
         "steps": 2000, "dt": 1e-4, "snapshot_every": 500
     })
 }

@@ -231,12 +231,22 @@ fn where_the_source_aborts_the_forces_are_the_limit_from_outside() {
     ];
     for (k, (on, near)) in cases.into_iter().enumerate() {
         let (a, b) = (forces(on), forces(near));
-        assert!(b.bodies.iter().any(|f| f.fx.abs() + f.fy.abs() > 1.0), "case {k}: no contact");
+        assert!(
+            b.bodies.iter().any(|f| f.fx.abs() + f.fy.abs() > 1.0),
+            "case {k}: no contact"
+        );
         common::compare_forces(&a, &b, 1e-6).unwrap_or_else(|e| panic!("case {k}: {e}"));
     }
     let two = forces(vec![disk(1.0, 2.0), disk(1.0, 2.0)]);
     let r = -0.6f64;
     let expected = 0.5 * 100.0 * r * r - 0.5 * 2.0 * (0.05 - r) * (0.05 - r);
-    assert!((two.pe - expected).abs() < 1e-15, "{} vs {expected}", two.pe);
-    assert!(two.bodies.iter().all(|f| f.fx == 0.0 && f.fy == 0.0 && f.tz == 0.0));
+    assert!(
+        (two.pe - expected).abs() < 1e-15,
+        "{} vs {expected}",
+        two.pe
+    );
+    assert!(two
+        .bodies
+        .iter()
+        .all(|f| f.fx == 0.0 && f.fy == 0.0 && f.tz == 0.0));
 }

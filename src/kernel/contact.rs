@@ -40,6 +40,9 @@ pub struct ContactRecord {
     pub force_tangential: Vector2<f64>,
     /// Whether the force was applied (the 2025 law drops some interactions).
     pub applied: bool,
+    /// The pair's friction spring ξ after this evaluation, seen from `body_a` (zero without
+    /// history, or when the pair does not touch and its spring is dropped).
+    pub spring: Vector2<f64>,
 }
 
 /// Surface measurement between two centerline points: δ = a − b, its length, and R.

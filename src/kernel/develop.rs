@@ -219,6 +219,7 @@ pub fn evaluate_pair(
         return s.out;
     }
     let history = spring.is_some();
+    let first_record = records.as_deref().map_or(0, |r| r.len());
     if bi.is_disk() && bj.is_disk() {
         disk_disk(&mut s, style, coeff, history, records.as_deref_mut());
     } else if !bi.separated_from(bj, r, bi.rr + bj.rr + style.cutoff) {
@@ -246,7 +247,11 @@ pub fn evaluate_pair(
             let chosen = [Some(m0), n0];
             // The elastic force that caps the Coulomb friction: the friction contact's own
             // (LAMMPS), or the pair's (corrected).
-            let pair_fe: f64 = chosen.iter().flatten().map(|&k| (cs[k].n * cs[k].fe).norm()).sum();
+            let pair_fe: f64 = chosen
+                .iter()
+                .flatten()
+                .map(|&k| (cs[k].n * cs[k].fe).norm())
+                .sum();
             for (k, c) in chosen.iter().enumerate() {
                 if let Some(c) = *c {
                     let c = cs[c];
@@ -268,6 +273,12 @@ pub fn evaluate_pair(
     }
     if let Some(sp) = spring {
         spring_friction(&mut s, style, sp);
+        // The pair's spring, on its records, seen from each record's first body.
+        if let (Some(rec), Some(xi)) = (records, s.out.spring) {
+            for r in &mut rec[first_record..] {
+                r.spring = if r.body_a == bi.index { xi } else { -xi };
+            }
+        }
     }
     s.out
 }
@@ -313,6 +324,7 @@ fn disk_disk(
             force_normal: f,
             force_tangential: f_t,
             applied: true,
+            spring: Vector2::zeros(),
         });
     }
 }
@@ -399,6 +411,7 @@ fn vertex_against_core(
                     force_normal: f,
                     force_tangential: Vector2::zeros(),
                     applied: true,
+                    spring: Vector2::zeros(),
                 });
             }
         }
@@ -589,5 +602,6 @@ fn contact_record(
         },
         force_tangential: Vector2::zeros(),
         applied,
+        spring: Vector2::zeros(),
     }
 }

@@ -132,6 +132,7 @@ fn disk_disk(
             force_normal: f_n,
             force_tangential: f_t,
             applied: true,
+            spring: Vector2::zeros(),
         });
     }
 }
@@ -277,6 +278,7 @@ fn record(
         force_normal: force,
         force_tangential: Vector2::zeros(),
         applied,
+        spring: Vector2::zeros(),
     }
 }
 
@@ -342,6 +344,7 @@ fn resolve_contacts(
                 force_normal: f_normal,
                 force_tangential: f_tangential,
                 applied,
+                spring: Vector2::zeros(),
             });
         }
     }

@@ -160,7 +160,12 @@ pub fn nearest_point(
 
 /// The normal of a point in front of edge `e`'s interior (offset `off` = p − h): the edge's
 /// outward normal, or for a rod the perpendicular on p's side (`toward` if p is on the rod).
-fn interior_normal(b: &PairBody, e: usize, off: Vector2<f64>, toward: Vector2<f64>) -> Vector2<f64> {
+fn interior_normal(
+    b: &PairBody,
+    e: usize,
+    off: Vector2<f64>,
+    toward: Vector2<f64>,
+) -> Vector2<f64> {
     if b.verts.len() > 2 {
         return edge_normal(b, e);
     }

@@ -25,6 +25,8 @@ use super::stage::DemStage;
 #[derive(Debug, Clone)]
 pub(super) struct Entry {
     pub(super) handle: DemHandle,
+    /// Stable id of the grain (kept while it is registered): the key of its friction springs.
+    pub(super) id: u64,
     pub(super) body: Body,
     /// Registration angle: the reference layout of the kernel vertices.
     pub(super) theta0: f64,
@@ -250,8 +252,11 @@ impl DemStage {
             None => from_rapier,
         };
         let dynamic = rb.is_dynamic();
+        let id = self.next_id;
+        self.next_id += 1;
         self.entries.push(Entry {
             handle: DemHandle { body, collider },
+            id,
             body: Body {
                 fixed: !dynamic,
                 ..kb
@@ -267,7 +272,7 @@ impl DemStage {
         });
         self.lookup
             .insert(self.entries.len() - 1, DemHandle { body, collider });
-        self.field = None;
+        self.invalidate_field();
         Ok(DemHandle { body, collider })
     }
 
@@ -278,7 +283,7 @@ impl DemStage {
             Some(k) => {
                 self.entries.remove(k);
                 self.lookup.rebuild(&self.entries);
-                self.field = None;
+                self.invalidate_field();
                 true
             }
             None => false,

@@ -17,6 +17,7 @@ use super::rapier::pipeline::{
 };
 
 use crate::kernel::{
+    HistoryStore,
     Body, BodyState, CoeffTable, ForceField, FrictionHistory, Model, PairCoeff,
     PairStyle, Pose, Twist, WorkTally,
 };
@@ -46,6 +47,10 @@ pub struct DemStage {
     pub(super) entries: Vec<Entry>,
     pub(super) lookup: ColliderLookup,
     pub(super) field: Option<ForceField>,
+    /// Friction springs kept while the force field is rebuilt (keyed by grain ids).
+    pub(super) kept_springs: HistoryStore,
+    /// Id of the next registered grain.
+    pub(super) next_id: u64,
     pub(super) poses: Vec<Pose>,
     pub(super) twists: Vec<Twist>,
     pub(super) history: Option<FrictionHistory>,
@@ -119,6 +124,8 @@ impl DemStage {
             entries: Vec::new(),
             lookup: ColliderLookup::default(),
             field: None,
+            kept_springs: HistoryStore::default(),
+            next_id: 0,
             poses: Vec::new(),
             twists: Vec::new(),
             history: None,
@@ -138,14 +145,14 @@ impl DemStage {
     /// Changes the settings (takes effect at the next step).
     pub fn set_settings(&mut self, settings: DemSettings) {
         self.settings = settings;
-        self.field = None;
+        self.invalidate_field();
     }
 
     /// Sets the friction history of the corrected law (`Model::Fraige`; ignored by the LAMMPS
     /// law). Springs start empty.
     pub fn set_friction_history(&mut self, history: Option<FrictionHistory>) {
         self.history = history;
-        self.field = None;
+        self.invalidate_field();
     }
 
     /// Sets the coefficients of the type pair (i, j); false if a type is 0 or the values are
@@ -165,7 +172,7 @@ impl DemStage {
             self.coeffs = t;
         }
         self.coeffs.set(i, j, coeff);
-        self.field = None;
+        self.invalidate_field();
         true
     }
 
@@ -222,6 +229,24 @@ impl DemStage {
     }
 
 
+    /// Drops the force field (it is rebuilt at the next evaluation), keeping its springs.
+    pub(super) fn invalidate_field(&mut self) {
+        if let Some(f) = self.field.take() {
+            self.kept_springs = f.springs().clone();
+        }
+    }
+
+    /// The friction springs of the last evaluation, keyed by grain ids ([`Self::grain_id`]).
+    pub fn springs(&self) -> &HistoryStore {
+        self.field.as_ref().map_or(&self.kept_springs, |f| f.springs())
+    }
+
+    /// The stable id of the grain with registration index `k`: the key of its friction
+    /// springs, kept while the grain stays registered whatever is registered or removed.
+    pub fn grain_id(&self, k: usize) -> Option<u64> {
+        self.entries.get(k).map(|e| e.id)
+    }
+
     pub(super) fn ensure_field(&mut self) {
         if self.field.is_some() {
             return;
@@ -250,6 +275,8 @@ impl DemStage {
         field.reorder = crate::kernel::forces::Reorder::Never;
         field.history = self.history.clone();
         field.set_threads(self.settings.threads);
+        field.set_ids(self.entries.iter().map(|e| e.id).collect());
+        *field.springs_mut() = std::mem::take(&mut self.kept_springs);
         self.field = Some(field);
         self.fresh = false;
         self.poses
