@@ -1,10 +1,10 @@
 //! The `rapier-dem` command-line tool: `forces`, `run`, `record`, `bench`, `export-lammps` on
-//! JSON scenes.
+//! JSON scenes, `import-lammps` (and `forces`/`run`) on LAMMPS data files.
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use rapier_dem::app::{cli, export, run::Engine};
+use rapier_dem::app::{cli, export, import::LammpsInputs, run::Engine};
 
 #[derive(Parser)]
 #[command(
@@ -50,16 +50,34 @@ enum RotationArg {
 enum Command {
     /// Contact forces, torques and pair energy of the state as given (one JSON object).
     Forces {
-        /// Scene file.
+        /// Scene file, or a LAMMPS data file (with --in or --params).
         scene: String,
+        #[command(flatten)]
+        lammps: LammpsArgs,
     },
     /// Integrate the scene and print snapshots (one JSON object).
     Run {
-        /// Scene file.
+        /// Scene file, or a LAMMPS data file (with --in or --params).
         scene: String,
         /// Integrator.
         #[arg(long, value_enum, default_value = "kernel")]
         engine: EngineArg,
+        #[command(flatten)]
+        lammps: LammpsArgs,
+    },
+    /// Convert a LAMMPS data file (atom_style body rounded/polygon) to a scene (stdout or -o).
+    #[command(name = "import-lammps")]
+    ImportLammps {
+        /// LAMMPS data file.
+        data: String,
+        #[command(flatten)]
+        lammps: LammpsArgs,
+        /// Force law (default: lammps-2025, or lammps-develop for `pair_style ... history`).
+        #[arg(long, value_name = "M")]
+        model: Option<String>,
+        /// Output scene file (default: stdout).
+        #[arg(short = 'o', long = "out", value_name = "SCENE.json")]
+        out: Option<String>,
     },
     /// Time a run: body-steps/s, pair evaluations/s, the time split and peak memory.
     Bench {
@@ -108,11 +126,43 @@ enum Command {
     },
 }
 
+/// The parameters of a LAMMPS data file given where a scene is expected.
+#[derive(clap::Args)]
+struct LammpsArgs {
+    /// LAMMPS input script of the data file: pair_style, pair_coeff, timestep, fixes, run.
+    #[arg(long = "in", value_name = "INPUT")]
+    input: Option<String>,
+    /// Parameters as JSON (a file, or inline when it starts with `{`): the scene keys params,
+    /// pair_coeff, history, model, gravity, dt, steps, snapshot_every, and fixed (atom IDs).
+    #[arg(long, value_name = "P")]
+    params: Option<String>,
+}
+
+impl LammpsArgs {
+    fn inputs(self, model: Option<String>) -> LammpsInputs {
+        LammpsInputs {
+            input: self.input,
+            params: self.params,
+            model,
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let args = Args::parse();
     let result = match args.command {
-        Command::Forces { scene } => cli::forces(&scene),
-        Command::Run { scene, engine } => cli::run(&scene, engine.into()),
+        Command::Forces { scene, lammps } => cli::forces(&scene, &lammps.inputs(None)),
+        Command::Run {
+            scene,
+            engine,
+            lammps,
+        } => cli::run(&scene, engine.into(), &lammps.inputs(None)),
+        Command::ImportLammps {
+            data,
+            lammps,
+            model,
+            out,
+        } => cli::import_lammps(&data, &lammps.inputs(model), out.as_deref()),
         Command::Bench {
             scene,
             engine,

@@ -238,7 +238,6 @@ fn refused_commands_name_the_line() {
         ("newton off", "newton off"),
         ("minimize 1e-4 1e-6 100 1000", "minimize"),
         ("fix 4 mobile nve/body", "twice"),
-        ("fix 4 all gravity 1.0 vector 1 0 0", "different gravity"),
     ] {
         let mut lines: Vec<&str> = script.lines().collect();
         lines.insert(run_line - 1, cmd);
@@ -248,6 +247,19 @@ fn refused_commands_name_the_line() {
             &[&format!("in.bad:{run_line}:"), needle],
         );
     }
+    // gravity on some of the moving bodies only (the fix is on the line after the group)
+    let input = write(
+        &dir,
+        "in.bad",
+        &script.replace(
+            "run          1000",
+            "group few id 2 3\nfix 4 few gravity 1.0 vector 1 0 0\nrun 1000",
+        ),
+    );
+    refused(
+        &["import-lammps", &data, "--in", &input],
+        &[&format!("in.bad:{}:", run_line + 1), "different gravity"],
+    );
     // settings after the run
     let input = write(&dir, "in.late", &format!("{script}timestep 0.002\n"));
     let n = script.lines().count() + 1;
@@ -283,7 +295,8 @@ fn refused_commands_name_the_line() {
         .unwrap()
         .replace("0.9\n", "-0.9\n");
     let bad_data = write(&dir, "data.bad", &bad);
-    let line = bad.lines().position(|l| l == "-0.9").unwrap() + 1;
+    // (the reader names the first line of the body entry)
+    let line = bad.lines().position(|l| l == "3 1 10").unwrap() + 1;
     refused(
         &[
             "import-lammps",

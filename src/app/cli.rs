@@ -1,5 +1,6 @@
 //! The verbs of the command-line tool, as library functions returning their JSON output.
 
+use super::import::{load_scene, scene_json, ImportError, LammpsInputs};
 use super::run::{forces_of, run_kernel, Engine};
 use super::scene::{Scene, SceneError};
 use crate::kernel::RotationRule;
@@ -19,6 +20,17 @@ pub enum CliError {
     /// `export-lammps` failed.
     #[error(transparent)]
     Export(#[from] crate::app::export::ExportError),
+    /// A LAMMPS data file (or its script or parameters) cannot become a scene.
+    #[error(transparent)]
+    Import(#[from] ImportError),
+    /// An output file cannot be written.
+    #[error("{path}: cannot write: {source}")]
+    Write {
+        /// The path.
+        path: String,
+        /// Underlying error.
+        source: std::io::Error,
+    },
     /// Recording failed (feature `rerun`).
     #[cfg(feature = "rerun")]
     #[error(transparent)]
@@ -35,9 +47,9 @@ fn check_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(),
     }
 }
 
-/// `rapier-dem forces SCENE.json`.
-pub fn forces(path: &str) -> Result<String, CliError> {
-    let scene = Scene::from_path(path)?;
+/// `rapier-dem forces SCENE.json` (or a LAMMPS data file with `--in`/`--params`).
+pub fn forces(path: &str, inputs: &LammpsInputs) -> Result<String, CliError> {
+    let scene = load_input(path, inputs, false)?;
     let out = forces_of(&scene);
     check_finite(
         "forces",
@@ -46,9 +58,9 @@ pub fn forces(path: &str) -> Result<String, CliError> {
     Ok(serde_json::to_string(&out).expect("plain data serialises"))
 }
 
-/// `rapier-dem run SCENE.json --engine ...`.
-pub fn run(path: &str, engine: Engine) -> Result<String, CliError> {
-    let scene = Scene::from_path(path)?;
+/// `rapier-dem run SCENE.json --engine ...` (or a LAMMPS data file with `--in`/`--params`).
+pub fn run(path: &str, engine: Engine, inputs: &LammpsInputs) -> Result<String, CliError> {
+    let scene = load_input(path, inputs, true)?;
     let spec = scene.run_spec(path)?;
     let out = match engine {
         Engine::Kernel => run_kernel(
@@ -105,6 +117,45 @@ pub fn run(path: &str, engine: Engine) -> Result<String, CliError> {
         }),
     )?;
     Ok(serde_json::to_string(&out).expect("plain data serialises"))
+}
+
+/// The scene of `path`: a JSON scene, or a LAMMPS data file converted with `inputs` (its
+/// warnings go to stderr).
+fn load_input(path: &str, inputs: &LammpsInputs, for_run: bool) -> Result<Scene, CliError> {
+    let (scene, warnings) = load_scene(path, inputs, for_run)?;
+    for w in warnings {
+        eprintln!("rapier-dem: warning: {w}");
+    }
+    Ok(scene)
+}
+
+/// `rapier-dem import-lammps DATA [--in INPUT] [--params P] [--model M] [-o SCENE.json]`:
+/// the scene JSON (without `out`), or a one-line summary of the file written; warnings go to
+/// stderr.
+pub fn import_lammps(
+    data: &str,
+    inputs: &LammpsInputs,
+    out: Option<&str>,
+) -> Result<String, CliError> {
+    let imported = crate::app::import::import_lammps(data, inputs)?;
+    for w in &imported.warnings {
+        eprintln!("rapier-dem: warning: {w}");
+    }
+    let text = scene_json(&imported.scene);
+    match out {
+        None => Ok(text),
+        Some(path) => {
+            std::fs::write(path, format!("{text}\n")).map_err(|source| CliError::Write {
+                path: path.to_string(),
+                source,
+            })?;
+            Ok(format!(
+                "wrote {path}: {} bodies, model {}",
+                imported.scene.bodies.len(),
+                imported.scene.model.as_deref().unwrap_or("fraige")
+            ))
+        }
+    }
 }
 
 /// `rapier-dem record SCENE.json --engine ... --out FILE.rrd [--every K]` (feature `rerun`):

@@ -4,6 +4,7 @@
 
 pub mod cli;
 pub mod export;
+pub mod import;
 pub mod lammps_io;
 #[cfg(feature = "rerun")]
 pub mod record;
