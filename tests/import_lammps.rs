@@ -400,3 +400,530 @@ fn forces_and_run_take_a_data_file() {
         &["scene.json", "--in"],
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// Round trip: scene -> export-lammps -> import-lammps -> scene
+// ---------------------------------------------------------------------------------------------
+
+use rapier_dem::app::export::lammps_files;
+use rapier_dem::app::import::{import_lammps_text, ImportOptions, Imported, Source};
+use rapier_dem::app::scene::Scene;
+use rapier_dem::kernel::body::rotate_vertex;
+
+/// Relative difference of two numbers (0 when equal, -0 = 0, else |a - b| / max(|a|, |b|)).
+fn rel(a: f64, b: f64) -> f64 {
+    if a == b {
+        0.0
+    } else {
+        (a - b).abs() / a.abs().max(b.abs())
+    }
+}
+
+/// Imports the files `export-lammps` writes for `scene`.
+fn export_import(scene: &Scene, name: &str) -> Imported {
+    let steps = scene.steps().filter(|&s| s >= 1).unwrap_or(1) as u64;
+    let dt = scene.dt().unwrap_or(1e-3);
+    let files = lammps_files(scene, steps, dt, "/nonexistent/data.scene", name)
+        .unwrap_or_else(|e| panic!("{name}: export: {e}"));
+    import_lammps_text(
+        Source {
+            name: "data.scene",
+            text: &files.data,
+        },
+        &ImportOptions {
+            input: Some(Source {
+                name: "in.scene",
+                text: &files.input,
+            }),
+            ..Default::default()
+        },
+    )
+    .unwrap_or_else(|e| panic!("{name}: import: {e}"))
+}
+
+/// Worst relative differences of a round trip: (body values but omega, omega, gravity); the
+/// coefficients, types, fixed flags, dt and steps must be exactly equal.
+fn compare_scenes(name: &str, a: &Scene, b: &Scene) -> (f64, f64, f64) {
+    assert_eq!(a.bodies.len(), b.bodies.len(), "{name}: body count");
+    assert_eq!(a.model, b.model, "{name}: model");
+    let sa = a.style;
+    let sb = b.style;
+    for (what, x, y) in [
+        ("c_n", sa.c_n, sb.c_n),
+        ("c_t", sa.c_t, sb.c_t),
+        ("mu", sa.mu, sb.mu),
+        ("delta_ua", sa.delta_ua, sb.delta_ua),
+        ("cutoff", sa.cutoff, sb.cutoff),
+    ] {
+        assert_eq!(x.to_bits(), y.to_bits(), "{name}: {what} {x} vs {y}");
+    }
+    let nt = a.coeffs.num_types().max(b.coeffs.num_types()) as u32;
+    for i in 1..=nt {
+        for j in 1..=nt {
+            let (ca, cb) = (a.coeffs.get(i, j), b.coeffs.get(i, j));
+            assert!(
+                ca.k_n.to_bits() == cb.k_n.to_bits() && ca.k_na.to_bits() == cb.k_na.to_bits(),
+                "{name}: pair_coeff {i} {j}: {ca:?} vs {cb:?}"
+            );
+        }
+    }
+    assert_eq!(a.dt(), b.dt(), "{name}: dt");
+    assert_eq!(a.steps().filter(|&s| s >= 1), b.steps(), "{name}: steps");
+    let (mut worst, mut worst_omega): (f64, f64) = (0.0, 0.0);
+    for (k, ((ba, xa), (bb, xb))) in a
+        .bodies
+        .iter()
+        .zip(&a.states)
+        .zip(b.bodies.iter().zip(&b.states))
+        .enumerate()
+    {
+        assert_eq!(ba.body_type, bb.body_type, "{name}: body {k} type");
+        assert_eq!(ba.fixed, bb.fixed, "{name}: body {k} fixed");
+        assert_eq!(xb.theta, 0.0, "{name}: body {k}: theta");
+        let va = &ba.shape.vertices;
+        let vb = &bb.shape.vertices;
+        assert_eq!(va.len(), vb.len(), "{name}: body {k} vertex count");
+        let mut values = vec![
+            (ba.mass, bb.mass),
+            (ba.izz, bb.izz),
+            (ba.shape.rounded_radius, bb.shape.rounded_radius),
+            (xa.center.x, xb.center.x),
+            (xa.center.y, xb.center.y),
+            (xa.velocity.x, xb.velocity.x),
+            (xa.velocity.y, xb.velocity.y),
+        ];
+        let e = rel(xa.omega, xb.omega);
+        assert!(
+            e <= 1e-14,
+            "{name}: body {k} omega: {} vs {} (rel {e:.2e})",
+            xa.omega,
+            xb.omega
+        );
+        worst_omega = worst_omega.max(e);
+        for (p, q) in va.iter().zip(vb) {
+            let s = rotate_vertex(*p, xa.theta);
+            values.push((s.x, q.x));
+            values.push((s.y, q.y));
+        }
+        for (v, (x, y)) in values.into_iter().enumerate() {
+            let e = rel(x, y);
+            assert!(
+                e <= 1e-14,
+                "{name}: body {k} value {v}: {x} vs {y} (rel {e:.2e})"
+            );
+            worst = worst.max(e);
+        }
+    }
+    let g = rel(a.gravity.x, b.gravity.x).max(rel(a.gravity.y, b.gravity.y));
+    assert!(
+        g <= 1e-14,
+        "{name}: gravity {:?} vs {:?}",
+        a.gravity,
+        b.gravity
+    );
+    (worst, worst_omega, g)
+}
+
+fn round_trip(name: &str, scene: &Scene) -> (f64, f64, f64) {
+    let imported = export_import(scene, name);
+    let back = Scene::from_file(&imported.scene, name).unwrap_or_else(|e| panic!("{name}: {e}"));
+    // and through the JSON text the CLI writes
+    let text = rapier_dem::app::import::scene_json(&imported.scene);
+    let again = Scene::from_json(&text, name).unwrap();
+    assert_eq!(again, back, "{name}: scene_json does not read back");
+    compare_scenes(name, scene, &back)
+}
+
+#[test]
+fn round_trip_of_the_bench_scenes() {
+    let dir = PathBuf::from(REPO).join("benches/scenes");
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "json"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 5);
+    for path in names {
+        let scene = Scene::from_path(&path).unwrap();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let (w, o, g) = round_trip(&name, &scene);
+        println!(
+            "{name}: {} bodies, worst rel: body values {w:.2e}, omega {o:.2e}, gravity {g:.2e}",
+            scene.bodies.len()
+        );
+    }
+}
+
+/// A random `lammps-2025` scene of every shape kind, rotated, 1-3 types with per-type
+/// pair_coeff, some fixed bodies, gravity, explicit or default izz.
+fn random_scene_json(seed: u64, n: usize) -> Value {
+    let mut rng = common::Rng(seed);
+    let mut bodies = vec![];
+    for k in 0..n {
+        let shape = common::random_shape(&mut rng, k % 6);
+        let mut b = json!({
+            "center": [rng.range(-20.0, 20.0), rng.range(-20.0, 20.0)],
+            "theta": rng.range(-7.0, 7.0),
+            "vertices": shape.vertices.iter().map(|v| [v.x, v.y]).collect::<Vec<_>>(),
+            "rounded_radius": shape.rounded_radius,
+            "mass": rng.range(0.1, 5.0),
+            "velocity": [rng.range(-2.0, 2.0), rng.range(-2.0, 2.0)],
+            "omega": rng.range(-5.0, 5.0),
+            "type": 1 + rng.below(3),
+        });
+        if rng.f() < 0.5 {
+            b["izz"] = json!(rng.range(0.01, 3.0));
+        }
+        if rng.f() < 0.15 {
+            b["fixed"] = json!(true);
+        }
+        bodies.push(b);
+    }
+    let mut pair_coeff = vec![];
+    for (i, j) in [(1, 2), (3, 3), (2, 3)] {
+        if rng.f() < 0.7 {
+            pair_coeff.push(json!({"types": [j, i], "k_n": rng.range(10.0, 200.0),
+                                   "k_na": rng.range(0.0, 5.0)}));
+        }
+    }
+    let gravity = match seed % 3 {
+        0 => json!([0.0, -9.81]),
+        1 => json!([rng.range(-3.0, 3.0), rng.range(-3.0, 3.0)]),
+        _ => json!([0.0, 0.0]),
+    };
+    json!({
+        "model": "lammps-2025",
+        "params": {"c_n": rng.range(0.0, 1.0), "c_t": rng.range(0.0, 1.0),
+                   "mu": rng.range(0.0, 1.0), "delta_ua": rng.range(0.1, 2.0),
+                   "cutoff": rng.range(0.0, 0.5), "k_n": rng.range(10.0, 500.0),
+                   "k_na": rng.range(0.0, 10.0)},
+        "pair_coeff": pair_coeff,
+        "gravity": gravity,
+        "bodies": bodies,
+        "steps": 1 + rng.below(5000), "dt": rng.range(1e-4, 1e-2), "snapshot_every": 10
+    })
+}
+
+#[test]
+fn round_trip_of_random_scenes() {
+    let mut worst = [0.0f64; 3];
+    for seed in 0..60 {
+        let v = random_scene_json(1000 + seed, 1 + (seed as usize * 7) % 90);
+        let name = format!("random scene {seed}");
+        let scene = Scene::from_json(&v.to_string(), &name).unwrap();
+        let (w, o, g) = round_trip(&name, &scene);
+        for (slot, x) in worst.iter_mut().zip([w, o, g]) {
+            *slot = slot.max(x);
+        }
+    }
+    println!(
+        "random scenes: worst rel: body values {:.2e}, omega {:.2e}, gravity {:.2e}",
+        worst[0], worst[1], worst[2]
+    );
+}
+
+/// data.squares (the LAMMPS example) -> scene -> export-lammps -> data file: the same bodies.
+#[test]
+fn round_trip_of_data_squares() {
+    use rapier_dem::app::lammps_io::read_data;
+    let Some(dir) = common::external::lammps_examples() else {
+        return;
+    };
+    let text = std::fs::read_to_string(dir.join("data.squares")).unwrap();
+    let params = rapier_dem::app::import::ImportParams {
+        params: Some(rapier_dem::app::scene::ParamsFile {
+            c_n: 0.1,
+            c_t: 0.1,
+            mu: 0.1,
+            delta_ua: 0.5,
+            cutoff: 0.5,
+            k_n: 100.0,
+            k_na: 2.0,
+        }),
+        model: Some("lammps-2025".into()),
+        steps: Some(1000),
+        dt: Some(0.001),
+        ..Default::default()
+    };
+    let imported = import_lammps_text(
+        Source {
+            name: "data.squares",
+            text: &text,
+        },
+        &ImportOptions {
+            params: Some((&params, "--params")),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(imported.warnings.is_empty(), "{:?}", imported.warnings);
+    let scene = Scene::from_file(&imported.scene, "data.squares").unwrap();
+    let files = lammps_files(&scene, 1000, 0.001, "/x/data.scene", "data.squares").unwrap();
+    let a = read_data(&text, "data.squares").unwrap();
+    let b = read_data(&files.data, "data.scene").unwrap();
+    assert_eq!(a.atoms.len(), b.atoms.len());
+    assert_eq!(a.header.atom_types, b.header.atom_types);
+    for (x, y) in a.atoms.iter().zip(&b.atoms) {
+        assert_eq!(
+            (x.id, x.atom_type, x.mass, x.position, x.velocity, x.angmom),
+            (y.id, y.atom_type, y.mass, y.position, y.velocity, y.angmom)
+        );
+        assert_eq!(x.body.vertices, y.body.vertices);
+        assert_eq!(x.body.diameter, y.body.diameter);
+        // izz is the scene's; ixx and iyy are not part of a 2D body (the export writes izz/2)
+        assert_eq!(x.body.inertia.izz, y.body.inertia.izz);
+    }
+    // and the scene round trip from there
+    round_trip("data.squares", &scene);
+}
+
+// ---------------------------------------------------------------------------------------------
+// History, atom order, mangled input
+// ---------------------------------------------------------------------------------------------
+
+fn import_texts(data: &str, script: &str, model: Option<&str>) -> Result<Imported, String> {
+    import_lammps_text(
+        Source {
+            name: "data.x",
+            text: data,
+        },
+        &ImportOptions {
+            input: Some(Source {
+                name: "in.x",
+                text: script,
+            }),
+            model,
+            ..Default::default()
+        },
+    )
+    .map_err(|e| e.to_string())
+}
+
+fn kinds() -> (String, String) {
+    (
+        std::fs::read_to_string(data_dir().join("data.kinds")).unwrap(),
+        std::fs::read_to_string(data_dir().join("in.kinds")).unwrap(),
+    )
+}
+
+/// `pair_style ... history` gives `"model": "lammps-develop"`, a `history` object and the
+/// explicit k_t of each type pair (an entry without k_t: LAMMPS develop's 2/7·k_n).
+#[test]
+fn history_pair_style_gives_the_develop_model() {
+    let (data, script) = kinds();
+    let hist = script
+        .replace("0.5 ${cut}", "0.5 ${cut} history")
+        .replace("pair_coeff  * * ${kn} 2.0", "pair_coeff  * * ${kn} 2.0 30");
+    let im = import_texts(&data, &hist, None).unwrap();
+    let s = serde_json::to_value(&im.scene).unwrap();
+    assert_eq!(s["model"], "lammps-develop");
+    assert_eq!(s["history"], json!({"k_t": null}));
+    let pc: Vec<(Value, Value)> = s["pair_coeff"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| (e["types"].clone(), e["k_t"].clone()))
+        .collect();
+    // (1,2) and (3,3) were set again without k_t: no k_t; every other pair has k_t 30
+    assert_eq!(
+        pc,
+        [
+            (json!([1, 1]), json!(30.0)),
+            (json!([1, 2]), Value::Null),
+            (json!([1, 3]), json!(30.0)),
+            (json!([2, 2]), json!(30.0)),
+            (json!([2, 3]), json!(30.0)),
+            (json!([3, 3]), Value::Null),
+        ]
+    );
+    // every pair with a k_t: history.k_t is the common one, entries carry their own
+    let all = hist
+        .replace("pair_coeff  1 2 80 1.0", "pair_coeff  1 2 80 1.0 20")
+        .replace("pair_coeff  3 3 120 0.5", "pair_coeff  3 3 120 0.5 30");
+    let s = serde_json::to_value(&import_texts(&data, &all, None).unwrap().scene).unwrap();
+    assert_eq!(s["history"], json!({"k_t": 30.0}));
+    assert_eq!(
+        s["pair_coeff"],
+        json!([{"types": [1, 2], "k_n": 80.0, "k_na": 1.0, "k_t": 20.0},
+               {"types": [3, 3], "k_n": 120.0, "k_na": 0.5, "k_t": 30.0}])
+    );
+    // --model lammps-2025: LAMMPS 2025 ignores history (a warning); --model fraige keeps it
+    let im = import_texts(&data, &all, Some("lammps-2025")).unwrap();
+    assert!(im.scene.history.is_none());
+    assert!(im
+        .scene
+        .pair_coeff
+        .iter()
+        .flatten()
+        .all(|e| e.k_t.is_none()));
+    assert!(im.warnings.iter().any(|w| w.contains("ignores `history`")));
+    let im = import_texts(&data, &all, Some("fraige")).unwrap();
+    let fraige = Scene::from_file(&im.scene, "fraige").unwrap();
+    assert_eq!(fraige.history.as_ref().unwrap().k_t, Some(30.0));
+
+    // forces on the data file: needs a scene parser that knows "lammps-develop"
+    let dir = temp_dir("history");
+    std::fs::copy(data_dir().join("data.kinds"), dir.join("data.kinds")).unwrap();
+    let input = write(&dir, "in.hist", &all);
+    let data_path = p(&dir.join("data.kinds"));
+    if rapier_dem::kernel::Model::from_name("lammps-develop").is_none() {
+        println!(
+            "skipped: forces of a `history` data file: this build's scene parser does not know \
+             \"model\": \"lammps-develop\" yet (the import itself is checked above)"
+        );
+        refused(&["forces", &data_path, "--in", &input], &["lammps-develop"]);
+    } else {
+        let (f_data, _) = ok(&["forces", &data_path, "--in", &input]);
+        let (scene, _) = ok(&["import-lammps", &data_path, "--in", &input]);
+        let scene_path = write(&dir, "scene.json", &scene);
+        let (f_scene, _) = ok(&["forces", &scene_path]);
+        assert_eq!(f_data, f_scene);
+    }
+    let (f, _) = ok(&[
+        "forces",
+        &data_path,
+        "--in",
+        &input,
+        "--params",
+        r#"{"model": "fraige"}"#,
+    ]);
+    assert!(serde_json::from_str::<Value>(&f).unwrap()["pe"].is_f64());
+}
+
+/// An Atoms section out of ID order: the scene lists bodies by ID (a warning says so).
+#[test]
+fn atoms_out_of_id_order_are_listed_by_id() {
+    let (data, script) = kinds();
+    let lines: Vec<&str> = data.lines().collect();
+    let a = lines
+        .iter()
+        .position(|l| l.starts_with("1 3 1 20.0"))
+        .unwrap();
+    let mut shuffled = lines.clone();
+    shuffled[a..a + 8].reverse();
+    let shuffled = shuffled.join("\n") + "\n";
+    let x = import_texts(&data, &script, None).unwrap();
+    let y = import_texts(&shuffled, &script, None).unwrap();
+    assert_eq!(x.scene, y.scene);
+    assert_eq!(y.ids, (1..=8).collect::<Vec<u64>>());
+    assert!(!x.warnings.iter().any(|w| w.contains("ID order")));
+    assert!(
+        y.warnings.iter().any(|w| w.contains("ID order")),
+        "{:?}",
+        y.warnings
+    );
+}
+
+/// Mangled data files and scripts: an error or a scene, never a panic; errors name file:line.
+#[test]
+fn mangled_input_never_panics() {
+    let (data, script) = kinds();
+    let mut rng = common::Rng(20260722);
+    let words = [
+        "",
+        "#",
+        "&",
+        "nan",
+        "inf",
+        "-1",
+        "0",
+        "1e400",
+        "-0",
+        "1e-320",
+        "x",
+        "$",
+        "${",
+        "$(",
+        "\"",
+        "'",
+        "*",
+        "9999999999999999999999",
+        "Atoms",
+        "Bodies",
+        "Velocities",
+        "run",
+        "fix",
+        "pair_coeff",
+        "variable",
+    ];
+    let mutate = |text: &str, rng: &mut common::Rng| -> String {
+        let mut lines: Vec<String> = text.lines().map(String::from).collect();
+        for _ in 0..1 + rng.below(3) {
+            let n = lines.len().max(1);
+            let k = rng.below(n);
+            match rng.below(6) {
+                0 if !lines.is_empty() => {
+                    lines.remove(k);
+                }
+                1 if !lines.is_empty() => {
+                    let l = lines[k].clone();
+                    lines.insert(k, l);
+                }
+                2 => lines.truncate(k),
+                _ if !lines.is_empty() => {
+                    let mut w: Vec<String> =
+                        lines[k].split_whitespace().map(String::from).collect();
+                    let word = words[rng.below(words.len())].to_string();
+                    if w.is_empty() {
+                        w.push(word);
+                    } else {
+                        let j = rng.below(w.len());
+                        w[j] = word;
+                    }
+                    lines[k] = w.join(" ");
+                }
+                _ => {}
+            }
+        }
+        lines.join("\n") + "\n"
+    };
+    let (mut errors, mut scenes) = (0, 0);
+    for case in 0..3000 {
+        let (d, s) = if case % 2 == 0 {
+            (mutate(&data, &mut rng), script.clone())
+        } else {
+            (data.clone(), mutate(&script, &mut rng))
+        };
+        let r = std::panic::catch_unwind(|| import_texts(&d, &s, None));
+        match r {
+            Err(_) => panic!("case {case}: panic on\n--- data\n{d}\n--- script\n{s}"),
+            Ok(Ok(im)) => {
+                scenes += 1;
+                // a scene that was accepted is a valid scene
+                Scene::from_file(&im.scene, "x").unwrap();
+            }
+            Ok(Err(e)) => {
+                errors += 1;
+                assert!(
+                    e.starts_with("data.x") || e.starts_with("in.x"),
+                    "case {case}: {e}"
+                );
+                assert_eq!(e.lines().count(), 1, "case {case}: {e}");
+            }
+        }
+    }
+    println!("mangled input: {errors} refused, {scenes} imported");
+    assert!(errors > 500 && scenes > 100);
+
+    // and through the CLI: exit 2 and one line, never 101
+    let dir = temp_dir("mangled");
+    for case in 0..40 {
+        let d = write(&dir, "data.m", &mutate(&data, &mut rng));
+        let s = write(&dir, "in.m", &mutate(&script, &mut rng));
+        for verb in ["import-lammps", "forces", "run"] {
+            let (code, _, err) = cli(&[verb, &d, "--in", &s]);
+            assert!(
+                code == 0 || code == 2,
+                "case {case} {verb}: exit {code}: {err}"
+            );
+            if code == 2 {
+                assert_eq!(
+                    err.lines().filter(|l| l.contains("error")).count(),
+                    1,
+                    "{err}"
+                );
+            }
+        }
+    }
+}
