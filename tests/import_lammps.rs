@@ -927,3 +927,180 @@ fn mangled_input_never_panics() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// LAMMPS 22 Jul 2025 on the same data file and script
+// ---------------------------------------------------------------------------------------------
+
+use rapier_dem::app::run::{ForcesOutput, RunOutput};
+
+/// `tools/lammps_data_run.py MODE INPUT [--steps N --every K]` with the LAMMPS venv.
+fn lammps_data_run(
+    lmp: &common::external::Lammps,
+    mode: &str,
+    input: &Path,
+    run: Option<(i64, i64)>,
+) -> String {
+    let mut cmd = Command::new(lmp.python());
+    cmd.arg(PathBuf::from(REPO).join("tools/lammps_data_run.py"))
+        .arg(mode)
+        .arg(input)
+        .env("LD_LIBRARY_PATH", lmp.ld_library_path());
+    if let Some((steps, every)) = run {
+        cmd.args(["--steps", &steps.to_string(), "--every", &every.to_string()]);
+    }
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "lammps_data_run.py {mode} {}: {}",
+        input.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Worst |a - b| / max(1, largest |value|) of the energies of two runs up to `max_step`.
+fn compare_energies(ours: &RunOutput, theirs: &RunOutput, max_step: u64) -> (f64, f64) {
+    let (mut at0, mut worst): (f64, f64) = (0.0, 0.0);
+    for t in theirs.snapshots.iter().filter(|s| s.step <= max_step) {
+        let o = ours.snapshots.iter().find(|s| s.step == t.step).unwrap();
+        for (x, y) in [(o.pe, t.pe), (o.ke, t.ke)] {
+            let e = (x - y).abs() / common::scale([x, y]);
+            if t.step == 0 {
+                at0 = at0.max(e);
+            }
+            worst = worst.max(e);
+        }
+    }
+    (at0, worst)
+}
+
+/// rapier-dem (`forces` and `run` on DATA with `--in INPUT`) against LAMMPS on the same two
+/// files; returns the worst errors (forces, energies at step 0, energies, positions,
+/// velocities).
+fn against_lammps(lmp: &common::external::Lammps, data: &Path, input: &Path) -> [f64; 5] {
+    let name = input.file_name().unwrap().to_string_lossy().into_owned();
+    let (ours, _) = ok(&["forces", &p(data), "--in", &p(input)]);
+    let ours: ForcesOutput = serde_json::from_str(&ours).unwrap();
+    let theirs: ForcesOutput =
+        serde_json::from_str(&lammps_data_run(lmp, "forces", input, None)).unwrap();
+    let f = common::compare_forces(&ours, &theirs, 1e-10)
+        .unwrap_or_else(|e| panic!("{name}: forces: {e}"));
+    let (scene, _) = ok(&["import-lammps", &p(data), "--in", &p(input)]);
+    let scene: Value = serde_json::from_str(&scene).unwrap();
+    let (steps, every) = (
+        scene["steps"].as_i64().unwrap(),
+        scene["snapshot_every"].as_i64().unwrap(),
+    );
+    let (ours, _) = ok(&["run", &p(data), "--in", &p(input), "--engine", "kernel"]);
+    let ours: RunOutput = serde_json::from_str(&ours).unwrap();
+    let theirs: RunOutput =
+        serde_json::from_str(&lammps_data_run(lmp, "run", input, Some((steps, every)))).unwrap();
+    assert_eq!(
+        ours.snapshots.len(),
+        theirs.snapshots.len(),
+        "{name}: snapshots"
+    );
+    let (x, v) = common::compare_runs(&ours, &theirs, 1000, 1e-9, 1e-8)
+        .unwrap_or_else(|e| panic!("{name}: run: {e}"));
+    let (e0, e) = compare_energies(&ours, &theirs, 1000);
+    assert!(e0 <= 1e-10, "{name}: energies at step 0: {e0:.2e}");
+    assert!(e <= 1e-8, "{name}: energies: {e:.2e}");
+    println!(
+        "{name}: {} bodies, {steps} steps: forces {f:.2e}, energies step 0 {e0:.2e} / all {e:.2e}, \
+         positions {x:.2e}, velocities {v:.2e}",
+        ours.snapshots[0].bodies.len()
+    );
+    [f, e0, e, x, v]
+}
+
+/// The project's own data file (every body kind, velocities, image flags, comments, Velocities
+/// before Bodies, a fixed floor) with two scripts, run by rapier-dem and by LAMMPS.
+#[test]
+fn lammps_runs_own_data_files_as_rapier_dem() {
+    let Some(lmp) = common::external::lammps() else {
+        return;
+    };
+    let dir = with_files(
+        &temp_dir("lammps-own"),
+        &["data.kinds", "in.kinds", "in.kinds2"],
+    );
+    for input in ["in.kinds", "in.kinds2"] {
+        against_lammps(&lmp, &dir.join("data.kinds"), &dir.join(input));
+    }
+}
+
+/// LAMMPS's `data.squares` with the parameters of its `in.squares` (pair style, pair_coeff,
+/// timestep), `fix npt/body` replaced by `nve/body`, without `replicate` and `velocity create`,
+/// in an open box (`boundary f f p`, `neighbor 3.0 nsq`, no sorting, 1000 steps, thermo 100);
+/// at rest as shipped, and with velocities that bring the squares into contact.
+#[test]
+fn lammps_runs_data_squares_as_rapier_dem() {
+    let (Some(lmp), Some(examples)) = (
+        common::external::lammps(),
+        common::external::lammps_examples(),
+    ) else {
+        return;
+    };
+    let dir = temp_dir("lammps-squares");
+    let data = std::fs::read_to_string(examples.join("data.squares")).unwrap();
+    std::fs::write(dir.join("data.squares"), &data).unwrap();
+    let moving = format!(
+        "{}\nVelocities\n\n1 0.3 -0.1 0 0 0 0.5\n2 -0.4 0.2 0 0 0 -0.3\n",
+        data.trim_end()
+    );
+    std::fs::write(dir.join("data.squares-moving"), moving).unwrap();
+    let script = std::fs::read_to_string(examples.join("in.squares")).unwrap();
+    let mut out = vec![];
+    let mut lines = script.lines();
+    while let Some(l) = lines.next() {
+        let w: Vec<&str> = l.split_whitespace().collect();
+        match w.as_slice() {
+            ["replicate", ..] | ["velocity", ..] => continue,
+            ["fix", "1", "all", "npt/body", ..] => {
+                // and its continuation line
+                if l.trim_end().ends_with('&') {
+                    lines.next();
+                }
+                out.push("fix 1 all nve/body".to_string());
+            }
+            ["variable", "steps", "index", _] => out.push("variable steps index 1000".into()),
+            ["atom_modify", ..] => out.push("atom_modify map array sort 0 0.0".into()),
+            ["neighbor", ..] => out.push("neighbor 3.0 nsq".into()),
+            ["thermo", _] => out.push("thermo 100".into()),
+            ["dimension", ..] => {
+                out.push(l.to_string());
+                out.push("boundary f f p".into());
+            }
+            _ => out.push(l.to_string()),
+        }
+    }
+    let base = out.join("\n") + "\n";
+    assert!(base.contains("fix 1 all nve/body") && !base.contains("npt/body"));
+    for (data_name, input_name) in [
+        ("data.squares", "in.squares-open"),
+        ("data.squares-moving", "in.squares-moving"),
+    ] {
+        let text = base.replace(
+            "read_data   data.squares",
+            &format!("read_data {data_name}"),
+        );
+        std::fs::write(dir.join(input_name), text).unwrap();
+        let errs = against_lammps(&lmp, &dir.join(data_name), &dir.join(input_name));
+        if data_name.ends_with("moving") {
+            // the squares met: the comparison covered contact forces
+            let (run, _) = ok(&[
+                "run",
+                &p(&dir.join(data_name)),
+                "--in",
+                &p(&dir.join(input_name)),
+            ]);
+            let run: RunOutput = serde_json::from_str(&run).unwrap();
+            assert!(
+                run.snapshots.iter().any(|s| s.pe.abs() > 1e-3),
+                "no contact"
+            );
+            let _ = errs;
+        }
+    }
+}
