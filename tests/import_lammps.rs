@@ -1104,3 +1104,117 @@ fn lammps_runs_data_squares_as_rapier_dem() {
         }
     }
 }
+
+/// What the importer accepts but reports: each warning names file:line.
+#[test]
+fn warnings_name_the_line() {
+    let (data, script) = kinds();
+    let line_of =
+        |text: &str, needle: &str| text.lines().position(|l| l.contains(needle)).unwrap() + 1;
+    let warned = |data: &str, script: &str, needle: &str, at: &str| {
+        let im = import_texts(data, script, None).unwrap();
+        assert!(
+            im.warnings
+                .iter()
+                .any(|w| w.contains(needle) && w.starts_with(at)),
+            "no warning {needle:?} at {at:?} in {:#?}",
+            im.warnings
+        );
+    };
+    // a periodic box: ignored (open space), kept in the import
+    let periodic = script.replace("boundary    f f p", "boundary    p f p");
+    warned(
+        &data,
+        &periodic,
+        "periodic box is ignored",
+        &format!("in.x:{}:", line_of(&script, "boundary")),
+    );
+    let im = import_texts(&data, &periodic, None).unwrap();
+    assert_eq!(im.sim_box.periodic, [true, false]);
+    assert_eq!(
+        (im.sim_box.lo, im.sim_box.hi),
+        ([-20.0, -20.0], [20.0, 20.0])
+    );
+    assert_eq!(im.images[2], [1, 0]);
+    // two runs: one run of the sum
+    let two = script.replace("run          1000", "run 400\nrun 600");
+    warned(
+        &data,
+        &two,
+        "2 runs",
+        &format!("in.x:{}:", line_of(&script, "run          1000") + 1),
+    );
+    assert_eq!(
+        import_texts(&data, &two, None).unwrap().scene.steps,
+        Some(1000)
+    );
+    // an unknown command; output-only commands and fixes are silent
+    let odd = script.replace(
+        "thermo       100",
+        "thermo       100\nfrobnicate 3\nfix av all ave/time 10 1 10 c_thermo_pe\ndump d all atom 100 dump.x",
+    );
+    warned(
+        &data,
+        &odd,
+        "frobnicate",
+        &format!("in.x:{}:", line_of(&script, "thermo       100") + 1),
+    );
+    let im = import_texts(&data, &odd, None).unwrap();
+    assert!(!im
+        .warnings
+        .iter()
+        .any(|w| w.contains("ave/time") || w.contains("dump")));
+    // the script reads another data file
+    warned(
+        &data,
+        &script.replace("read_data   data.kinds", "read_data   other.data"),
+        "other.data",
+        "in.x:",
+    );
+    // no fix nve/body: every body fixed
+    let none = script.replace("fix          1 mobile nve/body", "");
+    warned(&data, &none, "no fix nve/body", "in.x");
+    assert!(import_texts(&data, &none, None)
+        .unwrap()
+        .scene
+        .bodies
+        .iter()
+        .all(|b| b.fixed == Some(true)));
+    // a fixed body with a velocity
+    let v = data.replace("1 0.0 0.0 0 0 0 0.0", "1 0.5 0.0 0 0 0 0.0");
+    warned(
+        &v,
+        &script,
+        "not integrated",
+        &format!("data.x:{}:", line_of(&data, "1 0.0 0.0 0 0 0 0.0")),
+    );
+    // k_t without `history`: dropped, said once at its line; with `history`: no warning about it
+    let kt = script.replace("pair_coeff  1 2 80 1.0", "pair_coeff  1 2 80 1.0 25");
+    warned(
+        &data,
+        &kt,
+        "k_t",
+        &format!("in.x:{}:", line_of(&script, "pair_coeff  1 2")),
+    );
+    assert!(import_texts(&data, &kt, None)
+        .unwrap()
+        .scene
+        .pair_coeff
+        .unwrap()
+        .iter()
+        .all(|e| e.k_t.is_none()));
+    let hist = kt.replace("0.5 ${cut}", "0.5 ${cut} history");
+    let im = import_texts(&data, &hist, None).unwrap();
+    assert!(
+        im.warnings
+            .iter()
+            .all(|w| !w.contains("k_t") && !w.contains("history")),
+        "{:#?}",
+        im.warnings
+    );
+    // a negative delta_ua: LAMMPS uses 1
+    let neg = script.replace("0.5 ${cut}", "-2 ${cut}");
+    let im = import_texts(&data, &neg, None).unwrap();
+    assert_eq!(im.scene.params.delta_ua, 1.0);
+    assert!(im.warnings.iter().any(|w| w.contains("delta_ua")));
+}
