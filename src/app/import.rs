@@ -554,7 +554,13 @@ pub fn import_lammps_text(
         warnings.extend(
             s.warnings
                 .iter()
-                .filter(|w| !w.message.contains("after the run at line"))
+                // Settings after a run are refused below; `history` and k_t are reported
+                // against the model chosen (the reader assumes LAMMPS 22 Jul 2025).
+                .filter(|w| {
+                    !(w.message.contains("after the run at line")
+                        || w.message.contains("is a LAMMPS develop keyword")
+                        || w.message.contains("(5th value) is used by LAMMPS develop"))
+                })
                 .map(|w| format!("{}:{}: {}", w.file, w.line, w.message)),
         );
         check_script(s, &data, &mut warnings)?;
@@ -597,7 +603,7 @@ pub fn import_lammps_text(
     let atom_of = |k: usize| &data.atoms[order[k]];
 
     // ---- coefficients
-    let coeffs = coefficients(&data, script.as_ref(), p, pfile)?;
+    let coeffs = coefficients(&data, script.as_ref(), p, pfile, &mut warnings)?;
 
     // ---- model
     let (model, model_origin) = match (opts.model, p.and_then(|p| p.model.clone())) {
@@ -1091,6 +1097,7 @@ fn coefficients(
     script: Option<&InputScript>,
     p: Option<&ImportParams>,
     pfile: &str,
+    warnings: &mut Vec<String>,
 ) -> Result<Coefficients, ImportError> {
     if let Some(p) = p {
         if let Some(params) = p.params {
@@ -1132,6 +1139,15 @@ fn coefficients(
     };
     let table = s.pair_coeff_table(data.header.atom_types)?;
     let style_origin = Origin::at(&s.file, ps.line);
+    if !ps.history {
+        for c in s.pair_coeffs.iter().filter(|c| c.k_t.is_some()) {
+            warnings.push(format!(
+                "{}:{}: pair_coeff: k_t without `history` in the pair_style ({style_origin}): \
+                 LAMMPS ignores it: dropped",
+                s.file, c.line
+            ));
+        }
+    }
     let mut delta_ua = ps.delta_ua;
     if delta_ua < 0.0 {
         // LAMMPS replaces a negative delta_ua by 1 (the reader warned).
