@@ -18,12 +18,27 @@ fn data_dir() -> PathBuf {
     PathBuf::from(REPO).join("tests/data/lammps")
 }
 
-/// A fresh, empty temp directory for one test.
-fn temp_dir(name: &str) -> PathBuf {
+/// A fresh, empty temp directory for one test, removed when dropped.
+struct TempDir(PathBuf);
+
+impl std::ops::Deref for TempDir {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn temp_dir(name: &str) -> TempDir {
     let d = std::env::temp_dir().join(format!("rapier-dem-import-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap();
-    d
+    TempDir(d)
 }
 
 /// Copies test data files into `dir`; returns `dir`.
@@ -72,7 +87,8 @@ fn refused<S: AsRef<std::ffi::OsStr> + std::fmt::Debug>(args: &[S], needles: &[&
 
 #[test]
 fn import_writes_the_scene_of_a_data_file_and_script() {
-    let dir = with_files(&temp_dir("kinds"), &["data.kinds", "in.kinds"]);
+    let tmp = temp_dir("kinds");
+    let dir = with_files(&tmp, &["data.kinds", "in.kinds"]);
     let (out, err) = ok(&[
         "import-lammps",
         &p(&dir.join("data.kinds")),
@@ -152,7 +168,8 @@ fn import_writes_the_scene_of_a_data_file_and_script() {
 
 #[test]
 fn import_with_params_instead_of_a_script() {
-    let dir = with_files(&temp_dir("params"), &["data.kinds"]);
+    let tmp = temp_dir("params");
+    let dir = with_files(&tmp, &["data.kinds"]);
     let params = json!({
         "params": {"c_n": 0.2, "c_t": 0.1, "mu": 0.0, "delta_ua": 1.0, "cutoff": 0.1,
                    "k_n": 50.0, "k_na": 1.0},
@@ -216,7 +233,8 @@ fn write(dir: &Path, name: &str, text: &str) -> String {
 
 #[test]
 fn refused_commands_name_the_line() {
-    let dir = with_files(&temp_dir("refused"), &["data.kinds", "in.kinds"]);
+    let tmp = temp_dir("refused");
+    let dir = with_files(&tmp, &["data.kinds", "in.kinds"]);
     let data = p(&dir.join("data.kinds"));
     let script = std::fs::read_to_string(dir.join("in.kinds")).unwrap();
     let line_of = |needle: &str| script.lines().position(|l| l.contains(needle)).unwrap() + 1;
@@ -360,7 +378,8 @@ fn refused_commands_name_the_line() {
 
 #[test]
 fn forces_and_run_take_a_data_file() {
-    let dir = with_files(&temp_dir("verbs"), &["data.kinds", "in.kinds"]);
+    let tmp = temp_dir("verbs");
+    let dir = with_files(&tmp, &["data.kinds", "in.kinds"]);
     let data = p(&dir.join("data.kinds"));
     let input = p(&dir.join("in.kinds"));
     let (scene, _) = ok(&["import-lammps", &data, "--in", &input]);
@@ -1021,10 +1040,8 @@ fn lammps_runs_own_data_files_as_rapier_dem() {
     let Some(lmp) = common::external::lammps() else {
         return;
     };
-    let dir = with_files(
-        &temp_dir("lammps-own"),
-        &["data.kinds", "in.kinds", "in.kinds2"],
-    );
+    let tmp = temp_dir("lammps-own");
+    let dir = with_files(&tmp, &["data.kinds", "in.kinds", "in.kinds2"]);
     for input in ["in.kinds", "in.kinds2"] {
         against_lammps(&lmp, &dir.join("data.kinds"), &dir.join(input));
     }
