@@ -516,7 +516,7 @@ fn develop_scene_exports_the_history_commands() {
         assert_eq!(x.to_bits(), p[key].as_f64().unwrap().to_bits(), "{key}");
     }
     let table = script.pair_coeff_table(3).unwrap();
-    let get = |i: u32, j: u32| table.iter().find(|c| (c.i, c.j) == (i, j)).unwrap().clone();
+    let get = |i: u32, j: u32| *table.iter().find(|c| (c.i, c.j) == (i, j)).unwrap();
     let all = get(1, 1);
     assert_eq!(
         (all.k_n, all.k_na, all.k_t),

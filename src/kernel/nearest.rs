@@ -80,12 +80,12 @@ pub fn nearest_point(
     let polygon = v.len() > 2;
     let (mut smax, mut emax) = (f64::NEG_INFINITY, usize::MAX);
     if polygon {
-        for e in 0..n_edges {
+        for (e, &a) in v.iter().enumerate().take(n_edges) {
             let en = edge_normal(b, e);
             if en == Vector2::zeros() {
                 continue;
             }
-            let sd = (p - v[e]).dot(&en);
+            let sd = (p - a).dot(&en);
             if emax == usize::MAX || sd > smax {
                 smax = sd;
                 emax = e;
