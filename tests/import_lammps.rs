@@ -442,7 +442,7 @@ fn rel(a: f64, b: f64) -> f64 {
 fn export_import(scene: &Scene, name: &str) -> Imported {
     let steps = scene.steps().filter(|&s| s >= 1).unwrap_or(1) as u64;
     let dt = scene.dt().unwrap_or(1e-3);
-    let files = lammps_files(scene, steps, dt, "/nonexistent/data.scene", name)
+    let files = lammps_files(scene, None, steps, dt, "/nonexistent/data.scene", name)
         .unwrap_or_else(|e| panic!("{name}: export: {e}"));
     import_lammps_text(
         Source {
@@ -678,7 +678,7 @@ fn round_trip_of_data_squares() {
     .unwrap();
     assert!(imported.warnings.is_empty(), "{:?}", imported.warnings);
     let scene = Scene::from_file(&imported.scene, "data.squares").unwrap();
-    let files = lammps_files(&scene, 1000, 0.001, "/x/data.scene", "data.squares").unwrap();
+    let files = lammps_files(&scene, None, 1000, 0.001, "/x/data.scene", "data.squares").unwrap();
     let a = read_data(&text, "data.squares").unwrap();
     let b = read_data(&files.data, "data.scene").unwrap();
     assert_eq!(a.atoms.len(), b.atoms.len());
