@@ -205,3 +205,83 @@ fn facing_edges_that_stop_overlapping_drop_one_interaction_in_both_laws() {
         }
     }
 }
+
+/// Row 3: a dense random packing (every shape kind, deep overlaps, pairs with three or more
+/// contacts on faces of different directions) given in reverse body order. With the symmetric
+/// contact length the forces are the same, body for body (the law no longer depends on the
+/// bodies' numbering); LAMMPS develop measures δ_a along the tangent of the contact listed
+/// first, i's, and its forces change by O(10) (the develop oracle itself changes by the same
+/// when its pair roles are swapped, checked when it is installed).
+#[test]
+fn forces_do_not_depend_on_the_body_numbering() {
+    let (bodies, states, style, coeffs) = common::random_scene(5, 36);
+    let (c, c12) = (coeffs.get(1, 1), coeffs.get(1, 2));
+    let json_of = |order: &[usize], model: &str| {
+        let bs: Vec<Value> = order
+            .iter()
+            .map(|&k| {
+                let (b, s) = (&bodies[k], &states[k]);
+                json!({"center": [s.center.x, s.center.y], "theta": s.theta,
+                       "velocity": [s.velocity.x, s.velocity.y], "omega": s.omega,
+                       "vertices": b.shape.vertices.iter().map(|v| [v.x, v.y]).collect::<Vec<_>>(),
+                       "rounded_radius": b.shape.rounded_radius, "mass": b.mass, "izz": b.izz,
+                       "type": b.body_type})
+            })
+            .collect();
+        json!({"model": model, "params": {"c_n": style.c_n, "c_t": style.c_t, "mu": style.mu,
+                 "delta_ua": style.delta_ua, "cutoff": style.cutoff, "k_n": c.k_n, "k_na": c.k_na},
+               "pair_coeff": [{"types": [1, 2], "k_n": c12.k_n, "k_na": c12.k_na}], "bodies": bs})
+    };
+    let n = bodies.len();
+    let forward: Vec<usize> = (0..n).collect();
+    let backward: Vec<usize> = (0..n).rev().collect();
+    let forces = |order: &[usize], model: &str| {
+        forces_of(&Scene::from_json(&json_of(order, model).to_string(), model).unwrap())
+    };
+    for (model, tol_or_min) in [("fraige", 1e-12), ("lammps-develop", 1.0)] {
+        let (a, b) = (forces(&forward, model), forces(&backward, model));
+        let scale = common::scale(a.bodies.iter().flat_map(|f| [f.fx, f.fy]));
+        let worst = (0..n)
+            .map(|k| {
+                let (x, y) = (a.bodies[k], b.bodies[n - 1 - k]);
+                (x.fx - y.fx)
+                    .abs()
+                    .max((x.fy - y.fy).abs())
+                    .max((x.tz - y.tz).abs())
+            })
+            .fold(0.0, f64::max);
+        eprintln!(
+            "{model}: reversed numbering changes the forces by {worst:.3e} (scale {scale:.1})"
+        );
+        if model == "fraige" {
+            assert!(worst <= tol_or_min * scale, "{worst}");
+        } else {
+            assert!(worst >= tol_or_min, "{worst}");
+        }
+    }
+    if let Some(oracle) = common::external::develop_oracle() {
+        let pairs: Vec<[usize; 2]> = (0..n)
+            .flat_map(|i| (i + 1..n).map(move |j| [i + 1, j + 1]))
+            .collect();
+        let run = |order: Vec<[usize; 2]>| {
+            let mut s = json_of(&forward, "lammps-develop");
+            s["pair_order"] = json!(order);
+            let path = std::env::temp_dir().join(format!("corr-roles-{}.json", std::process::id()));
+            std::fs::write(&path, s.to_string()).unwrap();
+            let out = std::process::Command::new(&oracle)
+                .arg("forces")
+                .arg(&path)
+                .output()
+                .unwrap();
+            serde_json::from_slice::<ForcesOutput>(&out.stdout).unwrap()
+        };
+        let lower_i = run(pairs.clone());
+        let higher_i = run(pairs.iter().map(|&[i, j]| [j, i]).collect());
+        common::compare_forces(&forces(&forward, "lammps-develop"), &lower_i, 1e-10).unwrap();
+        let swapped = (0..n)
+            .map(|k| (lower_i.bodies[k].fx - higher_i.bodies[k].fx).abs())
+            .fold(0.0, f64::max);
+        eprintln!("develop oracle: swapping the pair roles changes fx by {swapped:.3e}");
+        assert!(swapped >= 1.0);
+    }
+}

@@ -54,6 +54,13 @@ pub struct Corrections {
     /// when p is within rounding of the core, where LAMMPS's quotient is rounding noise (and
     /// LAMMPS aborts at distance 0): the force is continuous across the core's surface.
     pub edge_normals: bool,
+    /// The contact length δ_a of two contacts is the larger of their distances along either
+    /// one's tangent, not along the first one's: which body of the pair plays i (its contacts
+    /// come first) then no longer decides the applied pair and j_a. LAMMPS develop's
+    /// |t̂_first·(x_v,2 − x_v,1)| differs for contacts with different normals, so its forces
+    /// depend on the bodies' numbering (22.7 of a dense random packing's forces in the develop
+    /// oracle itself, with the roles swapped).
+    pub symmetric_contact_length: bool,
 }
 
 impl Corrections {
@@ -61,11 +68,13 @@ impl Corrections {
     pub const NONE: Self = Self {
         pair_coulomb_cap: false,
         edge_normals: false,
+        symmetric_contact_length: false,
     };
     /// All of them: the `fraige` law.
     pub const FRAIGE: Self = Self {
         pair_coulomb_cap: true,
         edge_normals: true,
+        symmetric_contact_length: true,
     };
 }
 
@@ -230,7 +239,8 @@ pub fn evaluate_pair(
         vertex_against_core(&mut s, false, style, coeff, en, cs, records.as_deref_mut());
         if !cs.is_empty() {
             let rmin = bi.rr.min(bj.rr);
-            let (m0, n0, j_a) = choose_contacts(cs, rmin, style.delta_ua);
+            let symmetric = corrections.symmetric_contact_length;
+            let (m0, n0, j_a) = choose_contacts(cs, rmin, style.delta_ua, symmetric);
             // Without history one friction force per pair, at the applied contact with the
             // larger overlap (LAMMPS); with history the spring takes every applied contact.
             let mut friction = [true, n0.is_none()];
@@ -421,8 +431,14 @@ fn vertex_against_core(
 
 /// The applied contacts: the pair farthest apart along the first one's tangent,
 /// δ_a = |t̂_m·(x_v,n − x_v,m)| > EPS·rmin (strictly), with j_a = max(δ_a/(2·delta_ua), 1);
-/// else the deepest contact alone. Returns (m0, n0, j_a).
-fn choose_contacts(cs: &[Contact], rmin: f64, delta_ua: f64) -> (usize, Option<usize>, f64) {
+/// else the deepest contact alone. With `symmetric`, δ_a is the larger of the distances along
+/// either contact's tangent. Returns (m0, n0, j_a).
+fn choose_contacts(
+    cs: &[Contact],
+    rmin: f64,
+    delta_ua: f64,
+    symmetric: bool,
+) -> (usize, Option<usize>, f64) {
     let mut m0 = 0;
     for (m, c) in cs.iter().enumerate().skip(1) {
         if c.separation < cs[m0].separation {
@@ -435,7 +451,10 @@ fn choose_contacts(cs: &[Contact], rmin: f64, delta_ua: f64) -> (usize, Option<u
         for n in m + 1..cs.len() {
             let (c1, c2) = (&cs[m], &cs[n]);
             let d = c2.x_v - c1.x_v;
-            let delta_a = (-c1.n.y * d.x + c1.n.x * d.y).abs();
+            let mut delta_a = (-c1.n.y * d.x + c1.n.x * d.y).abs();
+            if symmetric {
+                delta_a = delta_a.max((-c2.n.y * d.x + c2.n.x * d.y).abs());
+            }
             if delta_a > delta_max {
                 delta_max = delta_a;
                 m0 = m;
