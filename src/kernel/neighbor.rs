@@ -114,6 +114,12 @@ impl VerletList {
     }
 
     /// Builds the list from scratch with a uniform cell grid.
+    ///
+    /// Any finite coordinates work, up to ±`f64::MAX` (the grid is sized in half-scaled
+    /// coordinates, whose differences cannot overflow); a body with a non-finite centre pairs
+    /// with nobody (its distance to anything is not a number) and stays out of the grid. The
+    /// grid has at most 4n + 16 cells: sparse scenes get larger cells, so the cost stays
+    /// O(n + pairs checked) whatever the coordinates.
     pub fn build(&mut self, centers: &[Vector2<f64>], reach: &[f64], extra: f64) {
         self.builds += 1;
         self.pairs.clear();
@@ -123,38 +129,67 @@ impl VerletList {
         if n < 2 {
             return;
         }
+        let finite = |c: &Vector2<f64>| c.x.is_finite() && c.y.is_finite();
         let max_reach = reach.iter().cloned().fold(0.0, f64::max);
         let mut lo = Vector2::new(f64::INFINITY, f64::INFINITY);
         let mut hi = Vector2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for c in centers {
+        for c in centers.iter().filter(|c| finite(c)) {
             lo = lo.inf(c);
             hi = hi.sup(c);
         }
-        let span = hi - lo;
+        if lo.x > hi.x {
+            // No finite centre: no pair.
+            lo = Vector2::zeros();
+            hi = Vector2::zeros();
+        }
+        // Half-scaled coordinates: 0.5·x is exact and 0.5·hi − 0.5·lo ≤ f64::MAX, so the
+        // span, the cell count and the cell indices stay finite for any finite coordinates
+        // (and are bitwise those of the unscaled formulas whenever those do not overflow).
+        let half_lo = lo * 0.5;
+        let span = hi * 0.5 - half_lo;
         // Cell side: the largest interaction distance, grown if the grid would be huge
         // (sparse scenes) so the grid stays O(n) cells.
         let mut cell = (2.0 * max_reach + extra + self.skin).max(1e-300);
-        let cells_for =
-            |cell: f64| ((span.x / cell).floor() + 1.0) * ((span.y / cell).floor() + 1.0);
-        while cells_for(cell) > (4 * n + 16) as f64 || !cells_for(cell).is_finite() {
+        let cells_for = |cell: f64| {
+            let half = 0.5 * cell;
+            ((span.x / half).floor() + 1.0) * ((span.y / half).floor() + 1.0)
+        };
+        let limit = (4 * n + 16) as f64;
+        // Terminates: the span is finite, so a cell of about span / 4 (finite) fits; the
+        // bound on the doublings only guards against a non-finite cell side.
+        let mut doublings = 0;
+        while !(cells_for(cell) <= limit) && cell.is_finite() && doublings < 4096 {
             cell *= 2.0;
+            doublings += 1;
         }
-        let nx = (span.x / cell).floor() as usize + 1;
-        let ny = (span.y / cell).floor() as usize + 1;
+        let (nx, ny) = if cells_for(cell) <= limit {
+            let half = 0.5 * cell;
+            (
+                (span.x / half).floor() as usize + 1,
+                (span.y / half).floor() as usize + 1,
+            )
+        } else {
+            (1, 1)
+        };
+        let half = 0.5 * cell;
         let ncell = nx * ny;
+        // Non-finite centres go to an extra cell (index `ncell`) that no one visits.
         self.cell_of.clear();
         self.cell_of.extend(centers.iter().map(|c| {
-            let cx = (((c.x - lo.x) / cell) as usize).min(nx - 1);
-            let cy = (((c.y - lo.y) / cell) as usize).min(ny - 1);
+            if !finite(c) {
+                return ncell as u32;
+            }
+            let cx = (((0.5 * c.x - half_lo.x) / half) as usize).min(nx - 1);
+            let cy = (((0.5 * c.y - half_lo.y) / half) as usize).min(ny - 1);
             (cy * nx + cx) as u32
         }));
         // Counting sort of the bodies by cell.
         self.cell_start.clear();
-        self.cell_start.resize(ncell + 1, 0);
+        self.cell_start.resize(ncell + 2, 0);
         for &c in &self.cell_of {
             self.cell_start[c as usize + 1] += 1;
         }
-        for k in 0..ncell {
+        for k in 0..=ncell {
             self.cell_start[k + 1] += self.cell_start[k];
         }
         self.order.clear();
@@ -168,6 +203,9 @@ impl VerletList {
         let limit_base = extra + self.skin;
         for i in 0..n {
             let ci = self.cell_of[i] as usize;
+            if ci == ncell {
+                continue;
+            }
             let (cx, cy) = ((ci % nx) as isize, (ci / nx) as isize);
             let first = self.pairs.len();
             for dy in -1..=1isize {
@@ -190,7 +228,7 @@ impl VerletList {
                         }
                         // A relative hair of slack: the pair routine applies the exact rule.
                         let lim = (reach[i] + reach[j] + limit_base) * (1.0 + 1e-12);
-                        if (centers[i] - centers[j]).norm_squared() <= lim * lim {
+                        if within(centers[i] - centers[j], lim) {
                             self.pairs.push((i as u32, j as u32));
                         }
                     }
@@ -198,6 +236,18 @@ impl VerletList {
             }
             self.pairs[first..].sort_unstable();
         }
+    }
+}
+
+/// |d| <= lim, also where |d|² or lim² overflow (then compared in units of lim); a
+/// difference that overflowed to infinity is out of any finite reach.
+#[inline]
+fn within(d: Vector2<f64>, lim: f64) -> bool {
+    let l2 = lim * lim;
+    if l2.is_finite() {
+        d.norm_squared() <= l2
+    } else {
+        (d * (1.0 / lim)).norm_squared() <= 1.0
     }
 }
 
@@ -233,5 +283,80 @@ mod tests {
         }
         assert!(!brute.is_empty());
         assert_eq!(list.pairs(), &brute[..]);
+    }
+
+    /// The pairs of the rule by brute force, in the list's order.
+    fn brute(centers: &[Vector2<f64>], reach: &[f64], extra: f64) -> Vec<(u32, u32)> {
+        let mut out = vec![];
+        for i in 0..centers.len() {
+            for j in i + 1..centers.len() {
+                let lim = (reach[i] + reach[j] + extra) * (1.0 + 1e-12);
+                if super::within(centers[i] - centers[j], lim) {
+                    out.push((i as u32, j as u32));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn any_finite_coordinates_and_non_finite_centres() {
+        let v = Vector2::new;
+        let m = f64::MAX;
+        let cases: Vec<Vec<Vector2<f64>>> = vec![
+            // the span overflows: 2e308
+            vec![v(-1e308, 0.0), v(1e308, 0.0)],
+            vec![
+                v(-m, -m),
+                v(m, m),
+                v(-m, m),
+                v(m, -m),
+                v(0.0, 0.0),
+                v(0.5, 0.0),
+            ],
+            // close pairs at the edges of the range, and a cluster near the origin
+            vec![
+                v(m, m),
+                v(m - 1e292, m),
+                v(-m, 0.0),
+                v(-m, 0.3),
+                v(0.0, 0.0),
+                v(0.2, 0.1),
+                v(1e-300, 0.0),
+            ],
+            // non-finite centres pair with nobody, also when no finite centre is left
+            vec![
+                v(f64::NAN, 0.0),
+                v(0.0, 0.0),
+                v(0.1, f64::INFINITY),
+                v(0.3, 0.0),
+            ],
+            vec![
+                v(f64::NAN, f64::NAN),
+                v(f64::INFINITY, 0.0),
+                v(f64::NEG_INFINITY, 1.0),
+            ],
+            // everything at one point
+            vec![v(3.0, -2.0); 50],
+        ];
+        for centers in cases {
+            let reach = vec![0.5; centers.len()];
+            let mut list = VerletList::new(0.1);
+            list.build(&centers, &reach, 0.1);
+            assert_eq!(
+                list.pairs(),
+                &brute(&centers, &reach, 0.2)[..],
+                "{centers:?}"
+            );
+            let mut order = list.cell_order().to_vec();
+            order.sort_unstable();
+            assert!(order.iter().copied().eq(0..centers.len() as u32));
+        }
+        // reaches whose squares overflow
+        let centers = vec![v(0.0, 0.0), v(1e200, 0.0), v(-1e300, 0.0), v(1e308, 1e308)];
+        let reach = vec![1e200; 4];
+        let mut list = VerletList::new(0.0);
+        list.build(&centers, &reach, 0.0);
+        assert_eq!(list.pairs(), &[(0, 1)]);
     }
 }
