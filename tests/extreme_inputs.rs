@@ -133,8 +133,7 @@ fn finite_scenes() -> Vec<(&'static str, Value)> {
 }
 
 /// The scene whose state overflows: body 1 moves by 1e308 · 1e3 in the first step; body 0
-/// follows a step later (it overflows under gravity × dt²), so at the end no finite body
-/// is left.
+/// follows a step later, so (in the kernel) no finite body is left.
 fn overflowing(model: &str) -> Value {
     let mut s = scene(
         model,
@@ -183,12 +182,22 @@ fn forces_finish_on_extreme_scenes() {
     }
 }
 
+/// Rapier f32 holds no coordinate beyond ±3.4e38: such a scene is refused, naming body 0.
+fn beyond_f32(name: &str, engine: &str) -> bool {
+    engine == "rapier-f32" && name.starts_with("far")
+}
+
 #[test]
 fn runs_finish_on_extreme_scenes_with_every_engine() {
     for (name, s) in finite_scenes() {
         for engine in ENGINES {
             let args = ["run", "--engine", engine];
-            let out = expect_ok(name, &args, &cli(name, &s, &args));
+            let o = cli(name, &s, &args);
+            if beyond_f32(name, engine) {
+                expect_blow_up(name, &args, &o, 0);
+                continue;
+            }
+            let out = expect_ok(name, &args, &o);
             let snaps = out["snapshots"].as_array().unwrap();
             assert_eq!(snaps.last().unwrap()["step"], 200, "{name} {engine}");
         }
@@ -200,7 +209,12 @@ fn bench_finishes_on_extreme_scenes() {
     for (name, s) in finite_scenes() {
         for engine in ENGINES {
             let args = ["bench", "--engine", engine, "--steps", "100"];
-            expect_ok(name, &args, &cli(name, &s, &args));
+            let o = cli(name, &s, &args);
+            if beyond_f32(name, engine) {
+                expect_blow_up(name, &args, &o, 0);
+            } else {
+                expect_ok(name, &args, &o);
+            }
         }
     }
 }
@@ -229,10 +243,12 @@ fn overflowing_runs_stop_with_exit_2_naming_the_body() {
     for model in ["lammps-2025", "fraige"] {
         let s = overflowing(model);
         for engine in ENGINES {
+            // In f32 body 0's velocity (1e305) is infinite already: refused before any step.
+            let first = if engine == "rapier-f32" { 0 } else { 1 };
             let args = ["run", "--engine", engine];
-            expect_blow_up(model, &args, &cli(model, &s, &args), 1);
+            expect_blow_up(model, &args, &cli(model, &s, &args), first);
             let args = ["bench", "--engine", engine, "--steps", "100000"];
-            expect_blow_up(model, &args, &cli(model, &s, &args), 1);
+            expect_blow_up(model, &args, &cli(model, &s, &args), first);
         }
         // Many snapshot-free steps after the blow-up must not be run at all.
         let mut long = s.clone();
@@ -410,17 +426,19 @@ mod stage {
                         break;
                     }
                 }
-                // Once both grains are gone, stepping again still answers at once.
+                // Stepping on (Rapier has disabled the grains it rolled back) answers at once.
                 for _ in 0..1000 {
-                    assert!(w.step().is_err());
+                    let _ = w.step();
                 }
                 (err, w.grains[1])
             });
-            let err = err.unwrap_or_else(|| panic!("{model:?}: the blow-up was not reported"));
-            assert!(
-                err.to_string().contains("non-finite"),
-                "{model:?}: {err} ({grain:?})"
-            );
+            match err {
+                Some(DemError::NonFinite { index, body, .. }) => {
+                    assert_eq!(index, 1, "{model:?}");
+                    assert_eq!(body, grain.into_raw_parts(), "{model:?}");
+                }
+                other => panic!("{model:?}: expected DemError::NonFinite, got {other:?}"),
+            }
         }
     }
 }

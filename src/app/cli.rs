@@ -1,8 +1,8 @@
 //! The verbs of the command-line tool, as library functions returning their JSON output.
 
-use super::run::{forces_of, run_kernel, Engine};
+use super::run::{first_non_finite_force, forces_of, try_run_kernel, Engine};
 use super::scene::{Scene, SceneError};
-use crate::kernel::RotationRule;
+use crate::kernel::{KernelError, RotationRule};
 
 /// An error of a CLI verb.
 #[derive(Debug, thiserror::Error)]
@@ -25,6 +25,15 @@ pub enum CliError {
     Record(#[from] crate::record::rerun::RecordError),
 }
 
+/// The error of a run that blew up, naming the file and the body.
+fn blow_up(path: &str, e: KernelError) -> CliError {
+    match e {
+        KernelError::NonFinite { index, .. } => {
+            CliError::NonFinite(format!("{path}: bodies[{index}]: {e}"))
+        }
+    }
+}
+
 fn check_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(), CliError> {
     if values.into_iter().all(f64::is_finite) {
         Ok(())
@@ -39,6 +48,12 @@ fn check_finite(what: &str, values: impl IntoIterator<Item = f64>) -> Result<(),
 pub fn forces(path: &str) -> Result<String, CliError> {
     let scene = Scene::from_path(path)?;
     let out = forces_of(&scene);
+    if let Some((index, what)) = first_non_finite_force(&out) {
+        return Err(CliError::NonFinite(format!(
+            "{path}: bodies[{index}]: the {what} on body {index} is non-finite (the state or \
+             the coefficients overflow)"
+        )));
+    }
     check_finite(
         "forces",
         std::iter::once(out.pe).chain(out.bodies.iter().flat_map(|b| [b.fx, b.fy, b.tz])),
@@ -50,43 +65,35 @@ pub fn forces(path: &str) -> Result<String, CliError> {
 pub fn run(path: &str, engine: Engine) -> Result<String, CliError> {
     let scene = Scene::from_path(path)?;
     let spec = scene.run_spec(path)?;
-    let out = match engine {
-        Engine::Kernel => run_kernel(
-            &scene,
-            spec.steps,
-            spec.dt,
-            spec.snapshot_every,
-            RotationRule::Richardson,
-        ),
-        #[cfg(feature = "f64")]
-        Engine::Rapier => {
-            crate::app::rapier_f64::run_scene(&scene, spec).map_err(|e| SceneError::Invalid {
-                file: path.to_string(),
-                path: "bodies".into(),
-                message: e.to_string(),
-            })?
-        }
-        #[cfg(not(feature = "f64"))]
-        Engine::Rapier => {
-            return Err(CliError::EngineUnavailable(
-                "rapier (build with feature f64)",
-            ))
-        }
-        #[cfg(feature = "f32")]
-        Engine::RapierF32 => {
-            crate::app::rapier_f32::run_scene(&scene, spec).map_err(|e| SceneError::Invalid {
-                file: path.to_string(),
-                path: "bodies".into(),
-                message: e.to_string(),
-            })?
-        }
-        #[cfg(not(feature = "f32"))]
-        Engine::RapierF32 => {
-            return Err(CliError::EngineUnavailable(
-                "rapier-f32 (build with feature f32)",
-            ))
-        }
-    };
+    let out =
+        match engine {
+            Engine::Kernel => try_run_kernel(
+                &scene,
+                spec.steps,
+                spec.dt,
+                spec.snapshot_every,
+                RotationRule::Richardson,
+            )
+            .map_err(|e| blow_up(path, e))?,
+            #[cfg(feature = "f64")]
+            Engine::Rapier => crate::app::rapier_f64::run_scene(&scene, spec)
+                .map_err(|e| rapier_error(path, e))?,
+            #[cfg(not(feature = "f64"))]
+            Engine::Rapier => {
+                return Err(CliError::EngineUnavailable(
+                    "rapier (build with feature f64)",
+                ))
+            }
+            #[cfg(feature = "f32")]
+            Engine::RapierF32 => crate::app::rapier_f32::run_scene(&scene, spec)
+                .map_err(|e| rapier_error(path, e))?,
+            #[cfg(not(feature = "f32"))]
+            Engine::RapierF32 => {
+                return Err(CliError::EngineUnavailable(
+                    "rapier-f32 (build with feature f32)",
+                ))
+            }
+        };
     check_finite(
         "run",
         out.snapshots.iter().flat_map(|s| {
@@ -126,7 +133,12 @@ pub fn record(
         title: format!("rapier-dem scene `{path}`"),
         ..RecordRun::new(out)
     };
-    let summary = record_scene(&scene, spec, &run)?;
+    let summary = record_scene(&scene, spec, &run).map_err(|e| match e {
+        crate::record::rerun::RecordError::Engine(m) if m.starts_with("bodies[") => {
+            CliError::NonFinite(format!("{path}: {m}"))
+        }
+        e => CliError::Record(e),
+    })?;
     Ok(serde_json::to_string(&summary).expect("plain data serialises"))
 }
 
@@ -200,8 +212,9 @@ pub fn bench(
             let t0 = Instant::now();
             let builds0 = sim.field.neighbors().builds();
             let evals0 = sim.field.pair_evaluations();
-            // All steps in one hand-off to the pool (as a user's loop of `steps(n)` would).
-            sim.steps(steps);
+            // All steps in one hand-off to the pool (as a user's loop of `steps(n)` would),
+            // stopping at a blow-up.
+            sim.try_steps(steps).map_err(|e| blow_up(path, e))?;
             pair_evals += sim.field.pair_evaluations() - evals0;
             rebuilds = Some(sim.field.neighbors().builds() - builds0);
             state_bytes = Some(sim.memory_bytes());
@@ -293,11 +306,18 @@ fn scene_dt(scene: &Scene) -> Option<f64> {
     scene.run_spec("").ok().map(|s| s.dt)
 }
 
+/// A Rapier engine's error: a blow-up names the body (registration index = input index).
 #[cfg(any(feature = "f64", feature = "f32"))]
 fn rapier_error(path: &str, e: crate::rapier::DemError) -> CliError {
-    CliError::Scene(SceneError::Invalid {
-        file: path.to_string(),
-        path: "bodies".into(),
-        message: e.to_string(),
-    })
+    match e {
+        crate::rapier::DemError::NonFinite { index, .. }
+        | crate::rapier::DemError::NonFiniteInput { index, .. } => {
+            CliError::NonFinite(format!("{path}: bodies[{index}]: {e}"))
+        }
+        e => CliError::Scene(SceneError::Invalid {
+            file: path.to_string(),
+            path: "bodies".into(),
+            message: e.to_string(),
+        }),
+    }
 }

@@ -102,6 +102,11 @@ pub fn record_scene(
                 // are the same either way; collecting records costs time).
                 sim.field.record_contacts = run.options.contacts && logged(n);
                 sim.step();
+                if let Err(e @ crate::kernel::KernelError::NonFinite { index, .. }) =
+                    sim.check_finite()
+                {
+                    return Err(RecordError::Engine(format!("bodies[{index}]: {e}")));
+                }
                 if logged(n) {
                     rec.log_simulation(&sim)?;
                 }
@@ -130,8 +135,12 @@ macro_rules! rapier_runner {
                 record_contacts: rec.options().contacts,
                 ..DemSettings::default()
             };
-            let engine = |e: crate::rapier::DemError| {
-                RecordError::Engine(format!("engine {}: {e}", $engine))
+            let engine = |e: crate::rapier::DemError| match e {
+                crate::rapier::DemError::NonFinite { index, .. }
+                | crate::rapier::DemError::NonFiniteInput { index, .. } => {
+                    RecordError::Engine(format!("bodies[{index}]: engine {}: {e}", $engine))
+                }
+                e => RecordError::Engine(format!("engine {}: {e}", $engine)),
             };
             let mut world =
                 crate::app::$world::SceneWorld::new(scene, spec.dt, settings).map_err(engine)?;

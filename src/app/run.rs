@@ -4,7 +4,7 @@
 use serde::Serialize;
 
 use super::scene::Scene;
-use crate::kernel::{Model, RotationRule, Simulation};
+use crate::kernel::{KernelError, Model, RotationRule, Simulation};
 
 /// Which integrator a run uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -132,7 +132,8 @@ pub fn snapshot(sim: &Simulation) -> Snapshot {
     }
 }
 
-/// Runs a kernel simulation and collects the snapshots of the `run` contract.
+/// Runs a kernel simulation and collects the snapshots of the `run` contract. A run that
+/// blows up goes on with non-finite numbers: [`try_run_kernel`] stops it instead.
 pub fn run_kernel(
     scene: &Scene,
     steps: u64,
@@ -140,6 +141,30 @@ pub fn run_kernel(
     every: u64,
     rotation: RotationRule,
 ) -> RunOutput {
+    kernel_snapshots(scene, steps, dt, every, rotation, false).expect("unchecked runs do not fail")
+}
+
+/// [`run_kernel`] that stops at a blow-up, naming the first body whose state is not finite
+/// ([`KernelError::NonFinite`]; the state is checked after every step, see
+/// [`Simulation::try_steps`]).
+pub fn try_run_kernel(
+    scene: &Scene,
+    steps: u64,
+    dt: f64,
+    every: u64,
+    rotation: RotationRule,
+) -> Result<RunOutput, KernelError> {
+    kernel_snapshots(scene, steps, dt, every, rotation, true)
+}
+
+fn kernel_snapshots(
+    scene: &Scene,
+    steps: u64,
+    dt: f64,
+    every: u64,
+    rotation: RotationRule,
+    checked: bool,
+) -> Result<RunOutput, KernelError> {
     let mut sim = scene.simulation(dt, rotation);
     let mut snapshots = vec![snapshot(&sim)];
     let every = every.max(1);
@@ -147,9 +172,26 @@ pub fn run_kernel(
     while n < steps {
         // Up to the next snapshot (every `every` steps, and the last step).
         let stretch = (every - n % every).min(steps - n);
-        sim.steps(stretch);
+        if checked {
+            sim.try_steps(stretch)?;
+        } else {
+            sim.steps(stretch);
+        }
         n += stretch;
         snapshots.push(snapshot(&sim));
     }
-    RunOutput { snapshots }
+    Ok(RunOutput { snapshots })
+}
+
+/// The first body whose force or torque in `out` is not finite, and which.
+pub fn first_non_finite_force(out: &ForcesOutput) -> Option<(usize, &'static str)> {
+    out.bodies.iter().enumerate().find_map(|(k, b)| {
+        if !(b.fx.is_finite() && b.fy.is_finite()) {
+            Some((k, "force"))
+        } else if !b.tz.is_finite() {
+            Some((k, "torque"))
+        } else {
+            None
+        }
+    })
 }

@@ -3,6 +3,7 @@
 use nalgebra::Vector2;
 
 use super::body::{Body, BodyState, Pose, Twist};
+use super::error::KernelError;
 use super::forces::{ForceField, Forces, WorkTally};
 
 /// How orientations advance each step.
@@ -301,9 +302,70 @@ impl Simulation {
         super::par::in_pool_awake(pool.as_deref(), || self.steps_on_pool(n));
     }
 
+    /// [`Self::steps`] that stops at a blow-up: after every step (and before the first) the
+    /// state is checked, and the lowest-index body whose state is non-finite at the first
+    /// step where any is reported ([`KernelError::NonFinite`], with that step; the step is
+    /// completed, so [`Self::state`] shows it). Bit for bit the same steps as
+    /// [`Self::steps`] otherwise; the check is one pass over the state per step.
+    pub fn try_steps(&mut self, n: u64) -> Result<(), KernelError> {
+        self.check_finite()?;
+        let pool = self.field.pool();
+        super::par::in_pool_awake(pool.as_deref(), || self.steps_checked(n, true))
+    }
+
+    /// The first body whose position, angle, velocity or angular velocity is not finite, and
+    /// which of them.
+    pub fn first_non_finite(&self) -> Option<(usize, &'static str)> {
+        let finite2 = |v: Vector2<f64>| v.x.is_finite() && v.y.is_finite();
+        (0..self.poses.len()).find_map(|k| {
+            let what = if !finite2(self.poses[k].center) {
+                "position"
+            } else if !finite2(self.rotor[k]) {
+                "angle"
+            } else if !finite2(self.twists[k].velocity) {
+                "velocity"
+            } else if !self.twists[k].omega.is_finite() {
+                "angular velocity"
+            } else {
+                return None;
+            };
+            Some((k, what))
+        })
+    }
+
+    /// True if every body's state is finite: x·0 is 0 for a finite x and NaN otherwise, so
+    /// one sum of such products, without branches, tells (it cannot overflow).
+    fn state_is_finite(&self) -> bool {
+        let mut z = 0.0;
+        for ((p, r), t) in self.poses.iter().zip(&self.rotor).zip(&self.twists) {
+            let (c, v) = (p.center, t.velocity);
+            z += c.x * 0.0 + c.y * 0.0 + r.x * 0.0 + r.y * 0.0;
+            z += v.x * 0.0 + v.y * 0.0 + t.omega * 0.0;
+        }
+        z == 0.0
+    }
+
+    /// `Ok` if every body's state is finite, else [`KernelError::NonFinite`] for the first
+    /// body that is not.
+    pub fn check_finite(&self) -> Result<(), KernelError> {
+        match self.first_non_finite() {
+            None => Ok(()),
+            Some((index, what)) => Err(KernelError::NonFinite {
+                index,
+                what,
+                step: self.step,
+            }),
+        }
+    }
+
     fn steps_on_pool(&mut self, n: u64) {
+        let _ = self.steps_checked(n, false);
+    }
+
+    /// `n` steps; with `check`, stops after the first step that leaves a non-finite state.
+    fn steps_checked(&mut self, n: u64, check: bool) -> Result<(), KernelError> {
         if n == 0 {
-            return;
+            return Ok(());
         }
         let (dt, rotation) = (self.dt, self.rotation);
         let pool = self.field.pool();
@@ -324,11 +386,22 @@ impl Simulation {
         self.forces(Some(dt));
         self.step += 1;
         for _ in 1..n {
+            // Positions and half-step velocities of the step just computed (a non-finite
+            // force shows in the velocities one step later).
+            if check && !self.state_is_finite() && self.first_non_finite().is_some() {
+                self.end_step(Some(dt), None);
+                return self.check_finite();
+            }
             self.end_step(Some(dt), Some(rotation));
             self.forces(Some(dt));
             self.step += 1;
         }
         self.end_step(Some(dt), None);
+        if check {
+            self.check_finite()
+        } else {
+            Ok(())
+        }
     }
 }
 

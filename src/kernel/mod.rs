@@ -3,6 +3,7 @@
 
 pub mod body;
 pub mod contact;
+pub mod error;
 pub mod forces;
 pub mod fraige;
 pub mod integrate;
@@ -16,6 +17,7 @@ pub mod shape;
 
 pub use body::{Body, BodyError, BodyState, Pose, Twist};
 pub use contact::{ContactKind, ContactRecord};
+pub use error::KernelError;
 pub use forces::{ForceField, Forces, Reorder, WorkTally};
 pub use integrate::{RotationRule, Simulation};
 pub use neighbor::VerletList;

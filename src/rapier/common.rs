@@ -46,6 +46,29 @@ pub enum DemError {
     /// dt not finite and > 0.
     #[error("time step must be finite and > 0, got {0}")]
     BadTimeStep(f64),
+    /// A grain's state or force is not finite (the run blew up, or the grain was placed
+    /// beyond what the precision holds, e.g. |x| > 3.4e38 in f32). Nothing was applied.
+    #[error("grain {index} (rigid body {body:?}) has a non-finite {what} at step {step} (the state blew up: reduce dt?)")]
+    NonFinite {
+        /// Registration index of the grain.
+        index: usize,
+        /// Its rigid body, as raw `(index, generation)` parts.
+        body: (u32, u32),
+        /// What is not finite: `position`, `rotation`, `velocity`, `angular velocity`,
+        /// `force` or `torque`.
+        what: &'static str,
+        /// Steps taken by the stage when it was found.
+        step: u64,
+    },
+    /// A body to be registered has a non-finite state in Rapier's precision (f32 holds no
+    /// magnitude above 3.4e38); nothing was inserted.
+    #[error("grain {index} would have a non-finite {what} (f32 holds no magnitude above 3.4e38)")]
+    NonFiniteInput {
+        /// The registration index it would have had.
+        index: usize,
+        /// What is not finite: `position`, `rotation`, `velocity` or `angular velocity`.
+        what: &'static str,
+    },
     /// The given angle does not match the body's Rapier rotation.
     #[error("angle {given} does not match the body's rotation ({rapier} rad)")]
     AngleMismatch {

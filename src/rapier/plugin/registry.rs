@@ -42,6 +42,9 @@ pub(super) struct Entry {
     /// Whether the half-kick start has been applied.
     pub(super) started: bool,
     pub(super) dynamic: bool,
+    /// Whether the body was enabled at the last evaluation (Rapier disables a body whose
+    /// state went non-finite during a step: its quarantine).
+    pub(super) enabled: bool,
 }
 
 /// The half-angle rotor h with h² = `r` (a unit complex) nearest `near`: the continuous
@@ -138,6 +141,8 @@ impl DemStage {
         self.dem_group()?;
         let kb = grain.kernel_body()?;
         let shape = collider_shape(&grain.shape)?;
+        let body: RigidBody = body.into();
+        self.check_finite_body(&body)?;
         let handle = bodies.insert(body);
         let collider =
             colliders.insert_with_parent(ColliderBuilder::new(shape).density(0.0), handle, bodies);
@@ -189,6 +194,28 @@ impl DemStage {
         self.register(bodies, colliders, body, collider, kb, grain.angle)
     }
 
+    /// A grain to be registered must have a finite state in Rapier's precision (a position
+    /// beyond ±3.4e38 is infinite in f32).
+    fn check_finite_body(&self, rb: &RigidBody) -> Result<(), DemError> {
+        let finite = |v: Vector| v.x.is_finite() && v.y.is_finite();
+        let z = rb.rotation();
+        let what = if !finite(rb.translation()) {
+            "position"
+        } else if !(z.re.is_finite() && z.im.is_finite()) {
+            "rotation"
+        } else if !finite(rb.linvel()) {
+            "velocity"
+        } else if !rb.angvel().is_finite() {
+            "angular velocity"
+        } else {
+            return Ok(());
+        };
+        Err(DemError::NonFiniteInput {
+            index: self.entries.len(),
+            what,
+        })
+    }
+
     pub(super) fn register(
         &mut self,
         bodies: &mut RigidBodySet,
@@ -199,6 +226,9 @@ impl DemStage {
         angle: Option<f64>,
     ) -> Result<DemHandle, DemError> {
         let dem_group = self.dem_group()?;
+        if let Some(rb) = bodies.get(body) {
+            self.check_finite_body(rb)?;
+        }
         if let Some(co) = colliders.get_mut(collider) {
             co.set_active_hooks(co.active_hooks() | ActiveHooks::FILTER_CONTACT_PAIRS);
             co.set_density(0.0);
@@ -264,6 +294,7 @@ impl DemStage {
             written: (z.re, z.im),
             started: false,
             dynamic,
+            enabled: rb.is_enabled(),
         });
         self.lookup
             .insert(self.entries.len() - 1, DemHandle { body, collider });

@@ -273,6 +273,7 @@ impl DemStage {
                 .get(e.handle.body)
                 .ok_or(DemError::MissingBody(raw_body(e.handle.body)))?;
             e.dynamic = rb.is_dynamic();
+            e.enabled = rb.is_enabled();
             e.body.fixed = !e.dynamic;
             let z = *rb.rotation();
             if (z.re, z.im) != e.written {
@@ -299,6 +300,27 @@ impl DemStage {
                     omega: to64(rb.angvel()),
                 }
             };
+            let finite2 = |v: Vector2<f64>| v.x.is_finite() && v.y.is_finite();
+            let bad = if !finite2(pose.center) {
+                Some("position")
+            } else if !finite2(pose.rot) {
+                Some("rotation")
+            } else if !finite2(twist.velocity) {
+                Some("velocity")
+            } else if !twist.omega.is_finite() {
+                Some("angular velocity")
+            } else {
+                None
+            };
+            if let Some(what) = bad {
+                self.fresh = false;
+                return Err(DemError::NonFinite {
+                    index: k,
+                    body: raw_body(e.handle.body),
+                    what,
+                    step: self.steps,
+                });
+            }
             same &= self.poses[k] == pose && self.twists[k] == twist;
             self.poses[k] = pose;
             self.twists[k] = twist;
@@ -308,7 +330,27 @@ impl DemStage {
         }
         if let Some(field) = self.field.as_mut() {
             field.history_dt = self.pending_dt;
-            field.compute(&self.poses, &self.twists);
+            let f = field.compute(&self.poses, &self.twists);
+            let bad = f.force.iter().zip(&f.torque).enumerate().find_map(|(k, (v, t))| {
+                if !(v.x.is_finite() && v.y.is_finite()) {
+                    Some((k, "force"))
+                } else if !t.is_finite() {
+                    Some((k, "torque"))
+                } else {
+                    None
+                }
+            });
+            if let Some((index, what)) = bad {
+                // Nothing is applied: the next evaluation computes again.
+                self.fresh = false;
+                self.evaluated = false;
+                return Err(DemError::NonFinite {
+                    index,
+                    body: raw_body(self.entries[index].handle.body),
+                    what,
+                    step: self.steps,
+                });
+            }
             // Rapier's velocities are the half-step ones, v(n−½), as the tallies need.
             if self.pending_dt > 0.0 {
                 let entries = &self.entries;
@@ -367,7 +409,15 @@ impl DemStage {
     pub fn finish_step(&mut self, bodies: &mut RigidBodySet, dt: Real) -> Result<(), DemError> {
         let dt = to64(dt);
         let richardson = self.settings.rotation == DemRotation::Richardson;
-        for e in self.entries.iter_mut() {
+        let mut quarantined = None;
+        for (k, e) in self.entries.iter_mut().enumerate() {
+            // Rapier rolls back and disables a body whose state went non-finite in the step
+            // (its quarantine): the run blew up.
+            if let Some(rb) = bodies.get(e.handle.body) {
+                if e.dynamic && e.enabled && !rb.is_enabled() && quarantined.is_none() {
+                    quarantined = Some(k);
+                }
+            }
             if !(e.dynamic && richardson) {
                 if !bodies.contains(e.handle.body) {
                     return Err(DemError::MissingBody(raw_body(e.handle.body)));
@@ -391,7 +441,15 @@ impl DemStage {
         self.steps += 1;
         self.fresh = false;
         self.pending_dt = dt;
-        Ok(())
+        match quarantined {
+            None => Ok(()),
+            Some(index) => Err(DemError::NonFinite {
+                index,
+                body: raw_body(self.entries[index].handle.body),
+                what: "state (Rapier rolled the grain back and disabled it)",
+                step: self.steps,
+            }),
+        }
     }
 
     /// One DEM step through Rapier: force stage, `PhysicsPipeline::step` with the DEM hooks
