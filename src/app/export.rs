@@ -57,6 +57,16 @@ pub enum ExportError {
         /// The offending value.
         dt: f64,
     },
+    /// More types than LAMMPS can hold (it allocates arrays of (ntypes + 1)² per pair style).
+    #[error("{file}: type: type {max_type} is above the {max} types a LAMMPS export can declare (LAMMPS allocates (ntypes + 1)² per-pair arrays; renumber the types)")]
+    TooManyTypes {
+        /// Scene file.
+        file: String,
+        /// The largest type of the scene.
+        max_type: usize,
+        /// The limit ([`MAX_EXPORT_TYPES`]).
+        max: usize,
+    },
     /// A derived number (box, skin, inertia, ...) overflowed.
     #[error("{file}: the LAMMPS {what} would hold a non-finite number (coordinates, steps·dt or gravity too large)")]
     NonFinite {
@@ -173,6 +183,11 @@ fn read_data_line(data_path: &str) -> Result<String, ExportError> {
     Ok(format!("read_data {word}"))
 }
 
+/// Most types an export declares (`N atom types`): LAMMPS allocates its per-type-pair arrays
+/// as (ntypes + 1)² (4096 is also the limit of this crate's LAMMPS input reader,
+/// `app::lammps_io`).
+pub const MAX_EXPORT_TYPES: usize = 4096;
+
 /// The data file and input script that run `steps` steps of `dt` of `scene` in LAMMPS
 /// (`data_path`: the data file as written on the `read_data` line; `file` names the scene in
 /// errors). Refuses the corrected law, an empty scene, `steps` outside 1..=[`MAX_STEPS`], a bad
@@ -216,6 +231,13 @@ pub fn lammps_files(
     let n = bodies.len();
     let style = scene.style;
     let ntypes = scene.coeffs.num_types();
+    if ntypes > MAX_EXPORT_TYPES {
+        return Err(ExportError::TooManyTypes {
+            file: file.to_string(),
+            max_type: ntypes,
+            max: MAX_EXPORT_TYPES,
+        });
+    }
     let max_rr = bodies
         .iter()
         .map(|b| b.shape.rounded_radius)

@@ -322,7 +322,7 @@ impl Scene {
             if !(1..=u32::MAX as i64).contains(&body_type) {
                 return Err(cx.invalid(
                     at("type"),
-                    format!("must be an integer >= 1, got {body_type}"),
+                    format!("must be an integer from 1 to {}, got {body_type}", u32::MAX),
                 ));
             }
             max_type = max_type.max(body_type);
@@ -352,17 +352,11 @@ impl Scene {
                 if !(1..=u32::MAX as i64).contains(&t) {
                     return Err(cx.invalid(
                         format!("pair_coeff[{k}].types[{s}]"),
-                        format!("must be an integer >= 1, got {t}"),
+                        format!("must be an integer from 1 to {}, got {t}", u32::MAX),
                     ));
                 }
                 max_type = max_type.max(t);
             }
-        }
-        if max_type > 4096 {
-            return Err(cx.invalid(
-                "type",
-                format!("type {max_type} is too large (at most 4096 types)"),
-            ));
         }
         let mut history = match raw.history {
             None => None,

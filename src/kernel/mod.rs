@@ -21,5 +21,7 @@ pub use error::KernelError;
 pub use forces::{ForceField, Forces, Reorder, WorkTally};
 pub use integrate::{RotationRule, Simulation};
 pub use neighbor::VerletList;
-pub use params::{CoeffTable, FrictionHistory, Model, PairCoeff, PairStyle, ParamError};
+pub use params::{
+    CoeffError, CoeffTable, FrictionHistory, Model, PairCoeff, PairStyle, ParamError,
+};
 pub use shape::{RoundedPolygon, ShapeError};

@@ -102,44 +102,204 @@ impl PairCoeff {
     }
 }
 
-/// Symmetric table of [`PairCoeff`] by body type (types are 1-based as in LAMMPS).
-#[derive(Debug, Clone, PartialEq)]
+/// Why a [`CoeffTable`] refused a type pair or a value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CoeffError {
+    /// Type 0 (types are 1-based, as in LAMMPS).
+    #[error("pair_coeff {i} {j}: types are 1-based, got type 0")]
+    ZeroType {
+        /// First type.
+        i: u32,
+        /// Second type.
+        j: u32,
+    },
+    /// A type above the table's declared number of types.
+    #[error("pair_coeff {i} {j}: type {} is above the table's {ntypes} types", (*i).max(*j))]
+    UnknownType {
+        /// First type.
+        i: u32,
+        /// Second type.
+        j: u32,
+        /// Declared number of types.
+        ntypes: usize,
+    },
+    /// A coefficient out of its range.
+    #[error("pair_coeff {i} {j}: {source}")]
+    Value {
+        /// First type.
+        i: u32,
+        /// Second type.
+        j: u32,
+        /// The range it breaks.
+        source: ParamError,
+    },
+    /// The default (`pair_coeff * *`) out of its range.
+    #[error("pair_coeff * *: {0}")]
+    Default(ParamError),
+}
+
+/// Largest explicit type for which [`CoeffTable::get`] reads a dense table (64² entries,
+/// 64 KB); above it, a binary search over the explicit entries.
+const DENSE_TYPES: u32 = 64;
+
+/// Symmetric table of [`PairCoeff`] by body type (types are 1-based as in LAMMPS): a
+/// default (`pair_coeff * *`) and the type pairs set explicitly.
+///
+/// Memory is proportional to the explicit entries, whatever the type numbers (any `u32`
+/// type works: the table for types up to 4,000,000,000 with one entry is a few bytes), and
+/// clones share it (copy on write), so each force field built from a table costs nothing.
+/// [`Self::get`] never hashes: a pair with a type above every explicit one is the default
+/// after one comparison; below, an index into a dense table when every explicit type is at
+/// most 64, else a binary search over the sorted entries.
+#[derive(Debug, Clone)]
 pub struct CoeffTable {
+    /// Declared number of types: [`Self::set`] accepts types `1..=ntypes`.
     ntypes: usize,
-    table: Vec<PairCoeff>,
+    default: PairCoeff,
+    /// Largest type in an explicit entry (0 if none).
+    max_explicit: u32,
+    data: std::sync::Arc<CoeffData>,
+}
+
+#[derive(Debug, Clone, Default, PartialEq)]
+struct CoeffData {
+    /// Explicit entries by key (lower type << 32 | higher type), sorted.
+    entries: Vec<(u64, PairCoeff)>,
+    /// `max_explicit²` entries when `max_explicit <= DENSE_TYPES`, else empty.
+    dense: Vec<PairCoeff>,
+}
+
+#[inline]
+fn pair_key(i: u32, j: u32) -> (u32, u32, u64) {
+    let (a, b) = if i <= j { (i, j) } else { (j, i) };
+    (a, b, (u64::from(a) << 32) | u64::from(b))
+}
+
+impl PartialEq for CoeffTable {
+    fn eq(&self, other: &Self) -> bool {
+        self.ntypes == other.ntypes
+            && self.default == other.default
+            && self.data.entries == other.data.entries
+    }
 }
 
 impl CoeffTable {
-    /// A table for types `1..=ntypes`, every pair set to `default`.
+    /// A table for types `1..=ntypes` (at least 1), every pair set to `default`. Allocates
+    /// nothing, whatever `ntypes`; `default` is checked by [`Self::validate`] (and by
+    /// `ForceField::try_new`), not here: see [`Self::try_new`].
     pub fn new(ntypes: usize, default: PairCoeff) -> Self {
-        let ntypes = ntypes.max(1);
         Self {
-            ntypes,
-            table: vec![default; ntypes * ntypes],
+            ntypes: ntypes.max(1),
+            default,
+            max_explicit: 0,
+            data: std::sync::Arc::new(CoeffData::default()),
         }
     }
 
-    /// Number of types the table holds.
+    /// [`Self::new`] with `default` checked (k_n > 0, k_na >= 0, both finite).
+    pub fn try_new(ntypes: usize, default: PairCoeff) -> Result<Self, CoeffError> {
+        default.validate().map_err(CoeffError::Default)?;
+        Ok(Self::new(ntypes, default))
+    }
+
+    /// Number of types the table accepts in [`Self::set`] (its declared `ntypes`).
     pub fn num_types(&self) -> usize {
         self.ntypes
     }
 
-    /// Sets the coefficients of the type pair (i, j) and (j, i); returns false for an unknown type.
-    pub fn set(&mut self, i: u32, j: u32, c: PairCoeff) -> bool {
-        let (i, j) = (i as usize, j as usize);
-        if i == 0 || j == 0 || i > self.ntypes || j > self.ntypes {
-            return false;
-        }
-        self.table[(i - 1) * self.ntypes + (j - 1)] = c;
-        self.table[(j - 1) * self.ntypes + (i - 1)] = c;
-        true
+    /// Raises the number of declared types to `ntypes` (never lowers it); allocates nothing.
+    pub fn reserve_types(&mut self, ntypes: usize) {
+        self.ntypes = self.ntypes.max(ntypes);
     }
 
-    /// Coefficients of the type pair (i, j); types out of range fall back to type 1.
+    /// The default coefficients (`pair_coeff * *`), of every pair without an entry.
+    pub fn default_coeff(&self) -> PairCoeff {
+        self.default
+    }
+
+    /// The explicit entries `((I, J), coeffs)` with I <= J, in increasing order.
+    pub fn entries(&self) -> impl Iterator<Item = ((u32, u32), PairCoeff)> + '_ {
+        self.data
+            .entries
+            .iter()
+            .map(|&(k, c)| (((k >> 32) as u32, k as u32), c))
+    }
+
+    /// Sets the coefficients of the type pair (i, j) and (j, i); returns false (and changes
+    /// nothing) for a type 0, a type above [`Self::num_types`] or a value out of range (see
+    /// [`Self::try_set`] for why).
+    pub fn set(&mut self, i: u32, j: u32, c: PairCoeff) -> bool {
+        self.try_set(i, j, c).is_ok()
+    }
+
+    /// [`Self::set`] that says why it refuses.
+    pub fn try_set(&mut self, i: u32, j: u32, c: PairCoeff) -> Result<(), CoeffError> {
+        if i == 0 || j == 0 {
+            return Err(CoeffError::ZeroType { i, j });
+        }
+        if i.max(j) as usize > self.ntypes {
+            return Err(CoeffError::UnknownType {
+                i,
+                j,
+                ntypes: self.ntypes,
+            });
+        }
+        c.validate()
+            .map_err(|source| CoeffError::Value { i, j, source })?;
+        let (_, b, key) = pair_key(i, j);
+        let data = std::sync::Arc::make_mut(&mut self.data);
+        match data.entries.binary_search_by_key(&key, |e| e.0) {
+            Ok(k) => data.entries[k].1 = c,
+            Err(k) => data.entries.insert(k, (key, c)),
+        }
+        self.max_explicit = self.max_explicit.max(b);
+        // The dense table over the explicit types, rebuilt (at most 64² entries).
+        data.dense = Vec::new();
+        if self.max_explicit <= DENSE_TYPES {
+            let n = self.max_explicit as usize;
+            let mut dense = vec![self.default; n * n];
+            for &(key, c) in &data.entries {
+                let (a, b) = ((key >> 32) as usize - 1, (key as u32) as usize - 1);
+                dense[a * n + b] = c;
+                dense[b * n + a] = c;
+            }
+            data.dense = dense;
+        }
+        Ok(())
+    }
+
+    /// Checks the default and every entry (k_n > 0, k_na >= 0, all finite).
+    pub fn validate(&self) -> Result<(), CoeffError> {
+        self.default.validate().map_err(CoeffError::Default)?;
+        for ((i, j), c) in self.entries() {
+            c.validate()
+                .map_err(|source| CoeffError::Value { i, j, source })?;
+        }
+        Ok(())
+    }
+
+    /// Coefficients of the type pair (i, j): its entry, else the default (also for type 0
+    /// and types above [`Self::num_types`]).
     #[inline]
     pub fn get(&self, i: u32, j: u32) -> PairCoeff {
-        let clamp = |t: u32| (t as usize).clamp(1, self.ntypes) - 1;
-        self.table[clamp(i) * self.ntypes + clamp(j)]
+        let (a, b, key) = pair_key(i, j);
+        if b > self.max_explicit || a == 0 {
+            return self.default;
+        }
+        let data = &*self.data;
+        if !data.dense.is_empty() {
+            let n = self.max_explicit as usize;
+            return data.dense[(a as usize - 1) * n + (b as usize - 1)];
+        }
+        match data.entries.binary_search_by_key(&key, |e| e.0) {
+            Ok(k) => data.entries[k].1,
+            Err(_) => self.default,
+        }
+    }
+
+    /// Heap bytes held (shared by the clones).
+    pub fn memory_bytes(&self) -> usize {
+        super::par::heap_bytes(&self.data.entries) + super::par::heap_bytes(&self.data.dense)
     }
 }
 
@@ -162,5 +322,79 @@ impl FrictionHistory {
             .map(|(_, k)| *k)
             .or(self.k_t)
             .unwrap_or(2.0 / 7.0 * k_n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coeff_table_matches_a_plain_map() {
+        let d = PairCoeff {
+            k_n: 100.0,
+            k_na: 2.0,
+        };
+        let mut model = std::collections::BTreeMap::new();
+        let mut t = CoeffTable::new(u32::MAX as usize, d);
+        let mut s = 7u64;
+        let mut rnd = |n: u32| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            1 + ((s >> 33) % u64::from(n)) as u32
+        };
+        // Types below, at and above the dense limit, then far beyond it.
+        for (round, top) in [(0, 10), (1, 64), (2, 65), (3, 300), (4, u32::MAX - 1)] {
+            for _ in 0..40 {
+                let (i, j) = (rnd(top), rnd(top));
+                let c = PairCoeff {
+                    k_n: f64::from(round * 1000 + i),
+                    k_na: f64::from(j),
+                };
+                assert!(t.set(i, j, c));
+                model.insert((i.min(j), i.max(j)), c);
+            }
+            for _ in 0..2000 {
+                let (i, j) = (rnd(top.saturating_add(5)), rnd(top.saturating_add(5)));
+                let want = model.get(&(i.min(j), i.max(j))).copied().unwrap_or(d);
+                assert_eq!(t.get(i, j), want, "({i}, {j})");
+            }
+            for (&(i, j), &c) in &model {
+                assert_eq!((t.get(i, j), t.get(j, i)), (c, c));
+            }
+        }
+        assert_eq!(t.entries().count(), model.len());
+        assert!(t.memory_bytes() < 64 * 1024 + 32 * model.len());
+        assert_eq!(t.get(0, 5), d);
+        // refusals change nothing
+        let before = t.clone();
+        assert!(!t.set(0, 1, d));
+        assert!(!t.set(
+            1,
+            1,
+            PairCoeff {
+                k_n: 0.0,
+                k_na: 0.0
+            }
+        ));
+        assert!(!t.set(
+            1,
+            1,
+            PairCoeff {
+                k_n: 1.0,
+                k_na: f64::NAN
+            }
+        ));
+        let mut small = CoeffTable::new(3, d);
+        assert_eq!(
+            small.try_set(4, 1, d),
+            Err(CoeffError::UnknownType {
+                i: 4,
+                j: 1,
+                ntypes: 3
+            })
+        );
+        assert_eq!(t, before);
     }
 }

@@ -154,16 +154,8 @@ impl DemStage {
         if i == 0 || j == 0 || coeff.validate().is_err() {
             return false;
         }
-        let need = i.max(j) as usize;
-        if need > self.coeffs.num_types() {
-            let mut t = CoeffTable::new(need, self.coeffs.get(1, 1));
-            for a in 1..=self.coeffs.num_types() as u32 {
-                for b in a..=self.coeffs.num_types() as u32 {
-                    t.set(a, b, self.coeffs.get(a, b));
-                }
-            }
-            self.coeffs = t;
-        }
+        // Any type: the table grows by one entry, not by its largest type squared.
+        self.coeffs.reserve_types(i.max(j) as usize);
         self.coeffs.set(i, j, coeff);
         self.field = None;
         true
