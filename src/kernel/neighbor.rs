@@ -157,12 +157,13 @@ impl VerletList {
         let limit = (4 * n + 16) as f64;
         // Terminates: the span is finite, so a cell of about span / 4 (finite) fits; the
         // bound on the doublings only guards against a non-finite cell side.
+        let fits = |cell: f64| cells_for(cell) <= limit; // false for NaN
         let mut doublings = 0;
-        while !(cells_for(cell) <= limit) && cell.is_finite() && doublings < 4096 {
+        while !fits(cell) && cell.is_finite() && doublings < 4096 {
             cell *= 2.0;
             doublings += 1;
         }
-        let (nx, ny) = if cells_for(cell) <= limit {
+        let (nx, ny) = if fits(cell) {
             let half = 0.5 * cell;
             (
                 (span.x / half).floor() as usize + 1,
