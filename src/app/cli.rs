@@ -31,6 +31,7 @@ fn blow_up(path: &str, e: KernelError) -> CliError {
         KernelError::NonFinite { index, .. } => {
             CliError::NonFinite(format!("{path}: bodies[{index}]: {e}"))
         }
+        e => CliError::NonFinite(format!("{path}: {e}")),
     }
 }
 

@@ -51,8 +51,8 @@ impl SceneWorld {
     /// the others dynamic; gravity is Rapier gravity.
     pub fn new(scene: &Scene, dt: f64, settings: DemSettings) -> Result<Self, DemError> {
         let mut stage =
-            DemStage::with_table(scene.model, scene.style, scene.coeffs.clone(), settings);
-        stage.set_friction_history(scene.history.clone());
+            DemStage::try_with_table(scene.model, scene.style, scene.coeffs.clone(), settings)?;
+        stage.set_friction_history(scene.history.clone())?;
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
         for (b, s) in scene.bodies.iter().zip(&scene.states) {

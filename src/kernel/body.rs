@@ -3,7 +3,7 @@
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use super::shape::RoundedPolygon;
+use super::shape::{RoundedPolygon, ShapeError};
 
 /// Why a body is not valid.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -20,6 +20,9 @@ pub enum BodyError {
     /// A state component is NaN or infinite.
     #[error("{0} is not finite")]
     NonFinite(&'static str),
+    /// The shape is invalid (its public fields were set by hand).
+    #[error("bad shape: {0}")]
+    Shape(ShapeError),
 }
 
 /// A grain's static data: shape, mass, moment of inertia about its centre, type, fixed flag.
@@ -70,8 +73,9 @@ impl Body {
         self
     }
 
-    /// Checks mass, inertia and type.
+    /// Checks shape, mass, inertia and type.
     pub fn validate(&self) -> Result<(), BodyError> {
+        self.shape.validate().map_err(BodyError::Shape)?;
         if !(self.mass.is_finite() && self.mass > 0.0) {
             return Err(BodyError::BadMass(self.mass));
         }

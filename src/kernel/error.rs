@@ -1,6 +1,9 @@
 //! Errors of the kernel's checked entry points and of runs that blow up.
 
-/// Why the kernel refused a request or stopped a run.
+use super::body::BodyError;
+use super::params::{CoeffError, HistoryError, ParamError};
+
+/// Why the kernel refused a request or stopped a run: what is wrong and where.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum KernelError {
     /// A body's state became (or was given) non-finite: the run blew up.
@@ -13,5 +16,63 @@ pub enum KernelError {
         what: &'static str,
         /// The step at which it was found.
         step: u64,
+    },
+    /// A per-body list of the wrong length.
+    #[error("{what}: {got} given for {expected} bodies (one per body)")]
+    Length {
+        /// Which list (`states`, `force field bodies`, `reference angles`, `poses`,
+        /// `twists`).
+        what: &'static str,
+        /// The number of bodies.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
+    /// A time step that is not finite and > 0.
+    #[error("time step must be finite and > 0, got {0}")]
+    TimeStep(f64),
+    /// A Verlet skin that is not finite and >= 0.
+    #[error("Verlet skin must be finite and >= 0, got {0}")]
+    Skin(f64),
+    /// A pair-style parameter (or gravity) out of its range.
+    #[error("bad parameter: {0}")]
+    Param(#[from] ParamError),
+    /// A pair coefficient out of its range, or a bad type.
+    #[error(transparent)]
+    Coeff(#[from] CoeffError),
+    /// Friction-history parameters out of their range.
+    #[error(transparent)]
+    History(#[from] HistoryError),
+    /// A body's static data (shape, mass, inertia, type) is invalid.
+    #[error("body {index}: {source}")]
+    Body {
+        /// Body index.
+        index: usize,
+        /// What is wrong.
+        source: BodyError,
+    },
+    /// A body's initial state is invalid (not finite).
+    #[error("body {index}: initial state: {source}")]
+    State {
+        /// Body index.
+        index: usize,
+        /// What is wrong.
+        source: BodyError,
+    },
+    /// A per-body number that must be finite is not.
+    #[error("{what} {index} is not finite")]
+    NotFinite {
+        /// What (`reference angle`).
+        what: &'static str,
+        /// Body index.
+        index: usize,
+    },
+    /// A body index out of range.
+    #[error("no body {index}: there are {len}")]
+    Index {
+        /// The index given.
+        index: usize,
+        /// The number of bodies.
+        len: usize,
     },
 }

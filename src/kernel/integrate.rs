@@ -5,6 +5,7 @@ use nalgebra::Vector2;
 use super::body::{Body, BodyState, Pose, Twist};
 use super::error::KernelError;
 use super::forces::{ForceField, Forces, WorkTally};
+use super::params::ParamError;
 
 /// How orientations advance each step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -29,7 +30,8 @@ pub struct Simulation {
     inertia: Vec<Inertia>,
     /// The force stage.
     pub field: ForceField,
-    /// Time step.
+    /// Time step: finite and > 0 ([`Self::set_dt`] checks it; a value assigned here
+    /// directly is not).
     pub dt: f64,
     /// Gravity (acceleration) on every non-fixed body.
     pub gravity: Vector2<f64>,
@@ -57,7 +59,82 @@ pub struct Simulation {
 impl Simulation {
     /// Starts a run from `states`; `field` must have been built for `bodies` with the states'
     /// angles as reference. Computes the initial forces.
+    ///
+    /// # Panics
+    /// With the message of the error [`Self::try_new`] returns for the same arguments
+    /// (mismatched lengths, dt not finite and > 0, an invalid body, state, parameter or
+    /// friction history): use `try_new` to handle them.
     pub fn new(
+        bodies: Vec<Body>,
+        states: &[BodyState],
+        field: ForceField,
+        dt: f64,
+        gravity: Vector2<f64>,
+        rotation: RotationRule,
+    ) -> Self {
+        Self::try_new(bodies, states, field, dt, gravity, rotation)
+            .unwrap_or_else(|e| panic!("Simulation::new: {e}"))
+    }
+
+    /// [`Self::new`] with every argument checked: one state per body and a field of as many
+    /// bodies, dt finite and > 0, finite gravity, valid bodies ([`Body::validate`]) and finite
+    /// states, the field's style, coefficients and friction history in their ranges.
+    pub fn try_new(
+        bodies: Vec<Body>,
+        states: &[BodyState],
+        field: ForceField,
+        dt: f64,
+        gravity: Vector2<f64>,
+        rotation: RotationRule,
+    ) -> Result<Self, KernelError> {
+        let n = bodies.len();
+        for (what, got) in [
+            ("states", states.len()),
+            ("force field bodies", field.len()),
+        ] {
+            if got != n {
+                return Err(KernelError::Length {
+                    what,
+                    expected: n,
+                    got,
+                });
+            }
+        }
+        check_dt(dt)?;
+        for g in [gravity.x, gravity.y] {
+            if !g.is_finite() {
+                return Err(ParamError {
+                    name: "gravity",
+                    value: g,
+                    rule: "finite",
+                }
+                .into());
+            }
+        }
+        for (index, b) in bodies.iter().enumerate() {
+            b.validate()
+                .map_err(|source| KernelError::Body { index, source })?;
+        }
+        for (index, s) in states.iter().enumerate() {
+            s.validate()
+                .map_err(|source| KernelError::State { index, source })?;
+        }
+        field.style.validate()?;
+        field.coeffs.validate()?;
+        if let Some(h) = &field.history {
+            h.validate_for(field.model)?;
+        }
+        Ok(Self::start(bodies, states, field, dt, gravity, rotation))
+    }
+
+    /// Sets the time step (finite and > 0) for the next steps.
+    pub fn set_dt(&mut self, dt: f64) -> Result<(), KernelError> {
+        check_dt(dt)?;
+        self.dt = dt;
+        Ok(())
+    }
+
+    fn start(
         bodies: Vec<Body>,
         states: &[BodyState],
         field: ForceField,
@@ -118,6 +195,16 @@ impl Simulation {
         sim.work.start(sim.field.forces());
         sim.field.history_dt = dt;
         sim
+    }
+
+    /// Number of bodies.
+    pub fn len(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// True if there are no bodies.
+    pub fn is_empty(&self) -> bool {
+        self.bodies.is_empty()
     }
 
     /// Work done by the j_a excess of the cohesive force (corrected law), ½·dt·(F(n)+F(n+1))·v(n+½).
@@ -213,7 +300,22 @@ impl Simulation {
         self.field.forces()
     }
 
+    /// [`Self::state`] that returns [`KernelError::Index`] for a body that does not exist.
+    pub fn try_state(&self, k: usize) -> Result<BodyState, KernelError> {
+        if k < self.poses.len() {
+            Ok(self.state(k))
+        } else {
+            Err(KernelError::Index {
+                index: k,
+                len: self.poses.len(),
+            })
+        }
+    }
+
     /// Current state of body `k` (synchronised full-step velocities).
+    ///
+    /// # Panics
+    /// If `k >= self.len()`, as slice indexing does ([`Self::try_state`] does not).
     pub fn state(&self, k: usize) -> BodyState {
         BodyState {
             center: self.poses[k].center,
@@ -402,6 +504,14 @@ impl Simulation {
         } else {
             Ok(())
         }
+    }
+}
+
+fn check_dt(dt: f64) -> Result<(), KernelError> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(())
+    } else {
+        Err(KernelError::TimeStep(dt))
     }
 }
 

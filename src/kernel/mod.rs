@@ -22,6 +22,6 @@ pub use forces::{ForceField, Forces, Reorder, WorkTally};
 pub use integrate::{RotationRule, Simulation};
 pub use neighbor::VerletList;
 pub use params::{
-    CoeffError, CoeffTable, FrictionHistory, Model, PairCoeff, PairStyle, ParamError,
+    CoeffError, CoeffTable, FrictionHistory, HistoryError, Model, PairCoeff, PairStyle, ParamError,
 };
 pub use shape::{RoundedPolygon, ShapeError};

@@ -304,12 +304,54 @@ impl CoeffTable {
 }
 
 /// Friction history of the corrected law: a tangential spring per contact.
+///
+/// The stiffnesses must be finite and >= 0 ([`Self::validate`]); the `fraige` law needs them
+/// > 0 ([`Self::validate_for`]: its slip rule divides by k_t).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FrictionHistory {
     /// Tangential stiffness for every type pair without an override; `None` = 2/7·k_n.
     pub k_t: Option<f64>,
     /// Per type pair overrides `((I, J), k_t)`, symmetric.
     pub per_type: Vec<((u32, u32), f64)>,
+}
+
+/// Why friction-history parameters are invalid.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum HistoryError {
+    /// A stiffness that is not finite and >= 0.
+    #[error(
+        "friction history: {} must be finite and >= 0, got {value}",
+        k_t_label(types)
+    )]
+    BadStiffness {
+        /// The type pair of a `per_type` entry; `None` for the global `k_t`.
+        types: Option<(u32, u32)>,
+        /// The value.
+        value: f64,
+    },
+    /// A `per_type` entry with type 0 (types are 1-based).
+    #[error("friction history: per_type[{index}] names type pair {types:?}: types are 1-based")]
+    ZeroType {
+        /// Index in `per_type`.
+        index: usize,
+        /// Its type pair.
+        types: (u32, u32),
+    },
+    /// k_t = 0 with a law that cannot take it.
+    #[error("friction history: {} = 0 is not supported by the {} law (its slip rule divides by k_t): give k_t > 0", k_t_label(types), model.name())]
+    ZeroStiffness {
+        /// The type pair of a `per_type` entry; `None` for the global `k_t`.
+        types: Option<(u32, u32)>,
+        /// The law.
+        model: Model,
+    },
+}
+
+fn k_t_label(types: &Option<(u32, u32)>) -> String {
+    match types {
+        None => "k_t".to_string(),
+        Some((i, j)) => format!("k_t of type pair ({i}, {j})"),
+    }
 }
 
 impl FrictionHistory {
@@ -322,6 +364,50 @@ impl FrictionHistory {
             .map(|(_, k)| *k)
             .or(self.k_t)
             .unwrap_or(2.0 / 7.0 * k_n)
+    }
+
+    /// Checks every stiffness (finite and >= 0) and every type (>= 1).
+    pub fn validate(&self) -> Result<(), HistoryError> {
+        let ok = |k: f64| k.is_finite() && k >= 0.0;
+        if let Some(k) = self.k_t.filter(|&k| !ok(k)) {
+            return Err(HistoryError::BadStiffness {
+                types: None,
+                value: k,
+            });
+        }
+        for (index, &((i, j), k)) in self.per_type.iter().enumerate() {
+            if i == 0 || j == 0 {
+                return Err(HistoryError::ZeroType {
+                    index,
+                    types: (i, j),
+                });
+            }
+            if !ok(k) {
+                return Err(HistoryError::BadStiffness {
+                    types: Some((i, j)),
+                    value: k,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// [`Self::validate`] plus what `model` needs: the `fraige` law refuses k_t = 0 (its slip
+    /// rule divides by k_t); the `lammps-2025` law has no history and takes any valid one.
+    pub fn validate_for(&self, model: Model) -> Result<(), HistoryError> {
+        self.validate()?;
+        if model == Model::Fraige {
+            if self.k_t == Some(0.0) {
+                return Err(HistoryError::ZeroStiffness { types: None, model });
+            }
+            if let Some(&(types, _)) = self.per_type.iter().find(|(_, k)| *k == 0.0) {
+                return Err(HistoryError::ZeroStiffness {
+                    types: Some(types),
+                    model,
+                });
+            }
+        }
+        Ok(())
     }
 }
 

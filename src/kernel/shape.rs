@@ -27,6 +27,14 @@ pub enum ShapeError {
     /// The polygon is not strictly convex (or self-intersects) at a vertex.
     #[error("the polygon is not strictly convex at vertex {0} (non-convex, self-intersecting or collinear)")]
     NotConvex(usize),
+    /// `enclosing_radius` does not match the vertices (the public field was set by hand).
+    #[error("enclosing_radius is {got}, the vertices give {expected}")]
+    BadEnclosingRadius {
+        /// What the vertices give.
+        expected: f64,
+        /// The field's value.
+        got: f64,
+    },
 }
 
 /// A rounded polygon in its body frame: the Minkowski sum of a convex core polygon and a disk.
@@ -82,6 +90,19 @@ impl RoundedPolygon {
             rounded_radius,
             enclosing_radius,
         })
+    }
+
+    /// Checks a shape whose public fields may have been set by hand: the vertices and the
+    /// rounded radius as [`Self::new`] checks them, and `enclosing_radius` as it computes it.
+    pub fn validate(&self) -> Result<(), ShapeError> {
+        let checked = Self::new(self.vertices.clone(), self.rounded_radius)?;
+        if checked.enclosing_radius != self.enclosing_radius {
+            return Err(ShapeError::BadEnclosingRadius {
+                expected: checked.enclosing_radius,
+                got: self.enclosing_radius,
+            });
+        }
+        Ok(())
     }
 
     /// A disk of the given radius.

@@ -1,7 +1,7 @@
 //! Precision-independent parts of the plugin: errors, settings, rotation helpers.
 #![cfg_attr(not(any(feature = "f64", feature = "f32")), allow(dead_code))]
 
-use crate::kernel::{BodyError, ParamError, ShapeError};
+use crate::kernel::{BodyError, CoeffError, HistoryError, KernelError, ParamError, ShapeError};
 
 /// Why the stage refused a request or could not step. Handles are given as raw
 /// `(index, generation)` parts, the same for both precisions.
@@ -16,9 +16,18 @@ pub enum DemError {
     /// Mass, inertia or type out of range.
     #[error("bad body: {0}")]
     Body(#[from] BodyError),
-    /// A law parameter out of range.
+    /// A law parameter (or gravity, or a setting) out of range.
     #[error("bad parameter: {0}")]
     Param(#[from] ParamError),
+    /// A pair coefficient out of range, or a bad type.
+    #[error("bad pair coefficient: {0}")]
+    Coeff(#[from] CoeffError),
+    /// Friction-history parameters out of range.
+    #[error("bad friction history: {0}")]
+    History(#[from] HistoryError),
+    /// The kernel refused the grains (see the message).
+    #[error("{0}")]
+    Kernel(KernelError),
     /// No such rigid body in the set.
     #[error("unknown rigid body {0:?}")]
     UnknownBody((u32, u32)),
@@ -77,6 +86,38 @@ pub enum DemError {
         /// The angle of Rapier's rotation.
         rapier: f64,
     },
+}
+
+impl From<KernelError> for DemError {
+    fn from(e: KernelError) -> Self {
+        match e {
+            KernelError::Param(p) => DemError::Param(p),
+            KernelError::Coeff(c) => DemError::Coeff(c),
+            KernelError::History(h) => DemError::History(h),
+            KernelError::Body { source, .. } => DemError::Body(source),
+            e => DemError::Kernel(e),
+        }
+    }
+}
+
+impl DemSettings {
+    /// Checks the settings: a Verlet skin, if given, finite and >= 0; the collision-group bit
+    /// in 0–31. (`threads` 0 counts as 1.)
+    pub fn validate(&self) -> Result<(), DemError> {
+        if let Some(skin) = self.verlet_skin {
+            if !(skin.is_finite() && skin >= 0.0) {
+                return Err(DemError::Param(ParamError {
+                    name: "verlet_skin",
+                    value: skin,
+                    rule: "finite and >= 0",
+                }));
+            }
+        }
+        match self.dem_group {
+            Some(bit) if bit > 31 => Err(DemError::BadGroup(bit)),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// How the orientation of dynamic DEM bodies advances.

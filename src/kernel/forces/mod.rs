@@ -13,6 +13,7 @@ use nalgebra::Vector2;
 
 use super::body::{rotate_vertex, Body, Pose, Twist};
 use super::contact::EdgeGeom;
+use super::error::KernelError;
 use super::fraige::{HistoryStore, PairWork};
 use super::lammps2025::PairResult;
 use super::neighbor::VerletList;
@@ -45,7 +46,10 @@ pub struct ForceField {
     pub coeffs: CoeffTable,
     /// Whether [`Forces::contacts`] is filled.
     pub record_contacts: bool,
-    /// Friction history (corrected law only); `None` = viscous Coulomb friction.
+    /// Friction history (corrected law only); `None` = viscous Coulomb friction. Set it with
+    /// [`Self::set_history`], which checks it; a value assigned here directly must pass
+    /// [`FrictionHistory::validate_for`] the model ([`crate::kernel::Simulation::try_new`]
+    /// checks it again).
     pub history: Option<FrictionHistory>,
     /// Time step by which history springs advance per evaluation (set by the integrator;
     /// 0 means springs do not stretch, e.g. a one-off evaluation).
@@ -87,8 +91,84 @@ pub struct ForceField {
 }
 
 impl ForceField {
+    /// [`Self::new`] with every argument checked: the style and the coefficients in their
+    /// ranges ([`PairStyle::validate`], [`CoeffTable::validate`]), every body valid
+    /// ([`Body::validate`]), one finite reference angle per body, a finite skin >= 0.
+    pub fn try_new(
+        model: Model,
+        style: PairStyle,
+        coeffs: CoeffTable,
+        bodies: &[Body],
+        reference_theta: &[f64],
+        skin: f64,
+    ) -> Result<Self, KernelError> {
+        style.validate()?;
+        coeffs.validate()?;
+        for (index, b) in bodies.iter().enumerate() {
+            b.validate()
+                .map_err(|source| KernelError::Body { index, source })?;
+        }
+        if reference_theta.len() != bodies.len() {
+            return Err(KernelError::Length {
+                what: "reference angles",
+                expected: bodies.len(),
+                got: reference_theta.len(),
+            });
+        }
+        if let Some(index) = reference_theta.iter().position(|t| !t.is_finite()) {
+            return Err(KernelError::NotFinite {
+                what: "reference angle",
+                index,
+            });
+        }
+        if !(skin.is_finite() && skin >= 0.0) {
+            return Err(KernelError::Skin(skin));
+        }
+        Ok(Self::new(
+            model,
+            style,
+            coeffs,
+            bodies,
+            reference_theta,
+            skin,
+        ))
+    }
+
+    /// Sets the friction history, checked for the field's law
+    /// ([`FrictionHistory::validate_for`]); a refused one leaves the old in place.
+    pub fn set_history(&mut self, history: Option<FrictionHistory>) -> Result<(), KernelError> {
+        if let Some(h) = &history {
+            h.validate_for(self.model)?;
+        }
+        self.history = history;
+        Ok(())
+    }
+
+    /// [`Self::compute`] with the lengths checked: one pose and one twist per body.
+    pub fn try_compute(
+        &mut self,
+        poses: &[Pose],
+        twists: &[Twist],
+    ) -> Result<&Forces, KernelError> {
+        for (what, got) in [("poses", poses.len()), ("twists", twists.len())] {
+            if got != self.len() {
+                return Err(KernelError::Length {
+                    what,
+                    expected: self.len(),
+                    got,
+                });
+            }
+        }
+        Ok(self.compute(poses, twists))
+    }
+
     /// A force field for `bodies`, whose vertices are laid out at `reference_theta` (one angle
     /// per body; poses rotate relative to it). `skin` is the Verlet skin.
+    ///
+    /// Nothing is checked here ([`Self::try_new`] checks everything): a missing reference
+    /// angle counts as 0, a negative or non-finite skin as 0, and out-of-range parameters give
+    /// meaningless (possibly non-finite) forces. A shape whose public fields were set
+    /// inconsistently by hand may make [`Self::compute`] panic.
     pub fn new(
         model: Model,
         style: PairStyle,
@@ -264,6 +344,9 @@ impl ForceField {
     }
 
     /// Space-frame vertex positions of body `k` from the last evaluation.
+    ///
+    /// # Panics
+    /// If `k >= self.len()`, as slice indexing does.
     pub fn world_vertices(&self, k: usize) -> &[Vector2<f64>] {
         let k = self.slot_of.get(k).map_or(k, |&s| s as usize);
         &self.world[self.vertex_start[k] as usize..self.vertex_start[k + 1] as usize]
@@ -290,6 +373,10 @@ impl ForceField {
     }
 
     /// Computes all pair forces for the given poses and velocities (one each per body).
+    ///
+    /// # Panics
+    /// Debug builds assert one pose and one twist per body (release builds evaluate the first
+    /// `min` of the lengths); [`Self::try_compute`] checks them.
     pub fn compute(&mut self, poses: &[Pose], twists: &[Twist]) -> &Forces {
         let pool = self.pool();
         super::par::in_pool(pool.as_deref(), || self.compute_on_pool(poses, twists));

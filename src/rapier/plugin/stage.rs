@@ -103,8 +103,23 @@ impl DemStage {
         self.model
     }
 
-    /// A stage with a given law, per type pair table and settings (parameters checked by the
-    /// caller, e.g. a validated scene).
+    /// [`Self::with_table`] with the style, the coefficients and the settings checked
+    /// ([`PairStyle::validate`], [`CoeffTable::validate`], [`DemSettings::validate`]).
+    pub fn try_with_table(
+        model: Model,
+        style: PairStyle,
+        coeffs: CoeffTable,
+        settings: DemSettings,
+    ) -> Result<Self, DemError> {
+        style.validate()?;
+        coeffs.validate()?;
+        settings.validate()?;
+        Ok(Self::with_table(model, style, coeffs, settings))
+    }
+
+    /// A stage with a given law, per type pair table and settings, unchecked:
+    /// [`Self::try_with_table`] checks them now; otherwise the first evaluation (or step)
+    /// returns the error of a parameter out of range.
     pub fn with_table(
         model: Model,
         style: PairStyle,
@@ -142,23 +157,29 @@ impl DemStage {
     }
 
     /// Sets the friction history of the corrected law (`Model::Fraige`; ignored by the LAMMPS
-    /// law). Springs start empty.
-    pub fn set_friction_history(&mut self, history: Option<FrictionHistory>) {
+    /// law), checked for the stage's law ([`FrictionHistory::validate_for`]: stiffnesses
+    /// finite and >= 0, and > 0 for `fraige`); a refused one changes nothing. Springs start
+    /// empty.
+    pub fn set_friction_history(
+        &mut self,
+        history: Option<FrictionHistory>,
+    ) -> Result<(), DemError> {
+        if let Some(h) = &history {
+            h.validate_for(self.model)?;
+        }
         self.history = history;
         self.field = None;
+        Ok(())
     }
 
-    /// Sets the coefficients of the type pair (i, j); false if a type is 0 or the values are
-    /// out of range.
-    pub fn set_pair_coeff(&mut self, i: u32, j: u32, coeff: PairCoeff) -> bool {
-        if i == 0 || j == 0 || coeff.validate().is_err() {
-            return false;
-        }
-        // Any type: the table grows by one entry, not by its largest type squared.
+    /// Sets the coefficients of the type pair (i, j), any types >= 1 (the table grows by one
+    /// entry, not by the largest type squared); refuses type 0 and values out of range
+    /// ([`DemError::Coeff`]), changing nothing.
+    pub fn set_pair_coeff(&mut self, i: u32, j: u32, coeff: PairCoeff) -> Result<(), DemError> {
         self.coeffs.reserve_types(i.max(j) as usize);
-        self.coeffs.set(i, j, coeff);
+        self.coeffs.try_set(i, j, coeff)?;
         self.field = None;
-        true
+        Ok(())
     }
 
     /// Number of registered grains.
@@ -214,10 +235,11 @@ impl DemStage {
     }
 
 
-    pub(super) fn ensure_field(&mut self) {
+    pub(super) fn ensure_field(&mut self) -> Result<(), DemError> {
         if self.field.is_some() {
-            return;
+            return Ok(());
         }
+        self.settings.validate()?;
         let bodies: Vec<Body> = self.entries.iter().map(|e| e.body.clone()).collect();
         let thetas: Vec<f64> = self.entries.iter().map(|e| e.theta0).collect();
         let skin = self.settings.verlet_skin.unwrap_or_else(|| {
@@ -229,18 +251,18 @@ impl DemStage {
                 / n;
             (0.2 * mean).max(1e-3 * self.style.cutoff.max(1.0))
         });
-        let mut field = ForceField::new(
+        let mut field = ForceField::try_new(
             self.model,
             self.style,
             self.coeffs.clone(),
             &bodies,
             &thetas,
             skin,
-        );
+        )?;
         field.record_contacts = self.settings.record_contacts;
         // The stage reports candidate pairs by grain index: keep the memory order.
         field.reorder = crate::kernel::forces::Reorder::Never;
-        field.history = self.history.clone();
+        field.set_history(self.history.clone())?;
         field.set_threads(self.settings.threads);
         self.field = Some(field);
         self.fresh = false;
@@ -249,6 +271,7 @@ impl DemStage {
         self.twists.resize(self.entries.len(), Twist::default());
         self.poses.truncate(self.entries.len());
         self.twists.truncate(self.entries.len());
+        Ok(())
     }
 
     /// Computes the kernel forces of the current Rapier state (poses and velocities) without
@@ -258,7 +281,7 @@ impl DemStage {
     /// Evaluating the same state again (no step, no change in Rapier since) reuses the last
     /// result, so friction-history springs advance exactly once per step.
     pub fn evaluate(&mut self, bodies: &RigidBodySet) -> Result<(), DemError> {
-        self.ensure_field();
+        self.ensure_field()?;
         let mut same = self.fresh;
         for (k, e) in self.entries.iter_mut().enumerate() {
             let rb = bodies
@@ -368,6 +391,7 @@ impl DemStage {
         bodies: &mut RigidBodySet,
         gravity: Vector,
     ) -> Result<(), DemError> {
+        check_gravity(gravity)?;
         self.evaluate(bodies)?;
         let Some(field) = self.field.as_ref() else {
             return Ok(());
@@ -399,7 +423,7 @@ impl DemStage {
     /// rotation of every dynamic grain by the LAMMPS Richardson update with the step's angular
     /// velocity; tracks the continuous angles.
     pub fn finish_step(&mut self, bodies: &mut RigidBodySet, dt: Real) -> Result<(), DemError> {
-        let dt = to64(dt);
+        let dt = check_dt(dt)?;
         let richardson = self.settings.rotation == DemRotation::Richardson;
         let mut quarantined = None;
         for (k, e) in self.entries.iter_mut().enumerate() {
@@ -464,9 +488,7 @@ impl DemStage {
         hooks: &dyn PhysicsHooks,
         events: &dyn EventHandler,
     ) -> Result<(), DemError> {
-        if !(params.dt.is_finite() && params.dt > 0.0) {
-            return Err(DemError::BadTimeStep(to64(params.dt)));
-        }
+        check_dt(params.dt)?;
         // On a DEM pool, the whole step runs on it, the other workers polling through
         // Rapier's serial step (see `SceneWorld::steps_timed`).
         let pool = self.field.as_ref().and_then(|f| f.pool());
@@ -558,6 +580,8 @@ impl DemStage {
         dt: Real,
     ) -> Result<BodyState, DemError> {
         let e = self.entries.get(k).ok_or(DemError::UnknownIndex(k))?;
+        check_dt(dt)?;
+        check_gravity(gravity)?;
         let rb = bodies
             .get(e.handle.body)
             .ok_or(DemError::MissingBody(raw_body(e.handle.body)))?;
@@ -608,6 +632,8 @@ impl DemStage {
         gravity: Vector,
         dt: Real,
     ) -> Result<DemEnergies, DemError> {
+        check_dt(dt)?;
+        check_gravity(gravity)?;
         self.evaluate(bodies)?;
         let mut e = DemEnergies {
             pair: self.pair_energy(),
@@ -667,4 +693,27 @@ impl DemStage {
             missing_in_rapier: missing,
         }
     }
+}
+
+/// dt as f64, if finite and > 0.
+fn check_dt(dt: Real) -> Result<f64, DemError> {
+    let dt = to64(dt);
+    if dt.is_finite() && dt > 0.0 {
+        Ok(dt)
+    } else {
+        Err(DemError::BadTimeStep(dt))
+    }
+}
+
+fn check_gravity(gravity: Vector) -> Result<(), DemError> {
+    for g in [gravity.x, gravity.y] {
+        if !g.is_finite() {
+            return Err(DemError::Param(crate::kernel::ParamError {
+                name: "gravity",
+                value: to64(g),
+                rule: "finite",
+            }));
+        }
+    }
+    Ok(())
 }
