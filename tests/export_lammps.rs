@@ -547,7 +547,8 @@ fn develop_scene_exports_the_history_commands() {
     assert_eq!(out.status.code(), Some(2));
     let err = text(&out.stderr);
     assert!(
-        err.contains("capped by its own elastic force") && err.contains("--model lammps-develop"),
+        err.contains("the applied contacts' elastic force")
+            && err.contains("--model lammps-develop"),
         "{err}"
     );
     assert!(!d.join("no").exists());

@@ -3,7 +3,9 @@
 use nalgebra::Vector2;
 
 use super::body::{Body, BodyState, Pose, Twist};
+use super::error::KernelError;
 use super::forces::{ForceField, Forces, WorkTally};
+use super::params::ParamError;
 
 /// How orientations advance each step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -28,7 +30,8 @@ pub struct Simulation {
     inertia: Vec<Inertia>,
     /// The force stage.
     pub field: ForceField,
-    /// Time step.
+    /// Time step: finite and > 0 ([`Self::set_dt`] checks it; a value assigned here
+    /// directly is not).
     pub dt: f64,
     /// Gravity (acceleration) on every non-fixed body.
     pub gravity: Vector2<f64>,
@@ -56,7 +59,82 @@ pub struct Simulation {
 impl Simulation {
     /// Starts a run from `states`; `field` must have been built for `bodies` with the states'
     /// angles as reference. Computes the initial forces.
+    ///
+    /// # Panics
+    /// With the message of the error [`Self::try_new`] returns for the same arguments
+    /// (mismatched lengths, dt not finite and > 0, an invalid body, state, parameter or
+    /// friction history): use `try_new` to handle them.
     pub fn new(
+        bodies: Vec<Body>,
+        states: &[BodyState],
+        field: ForceField,
+        dt: f64,
+        gravity: Vector2<f64>,
+        rotation: RotationRule,
+    ) -> Self {
+        Self::try_new(bodies, states, field, dt, gravity, rotation)
+            .unwrap_or_else(|e| panic!("Simulation::new: {e}"))
+    }
+
+    /// [`Self::new`] with every argument checked: one state per body and a field of as many
+    /// bodies, dt finite and > 0, finite gravity, valid bodies ([`Body::validate`]) and finite
+    /// states, the field's style, coefficients and friction history in their ranges.
+    pub fn try_new(
+        bodies: Vec<Body>,
+        states: &[BodyState],
+        field: ForceField,
+        dt: f64,
+        gravity: Vector2<f64>,
+        rotation: RotationRule,
+    ) -> Result<Self, KernelError> {
+        let n = bodies.len();
+        for (what, got) in [
+            ("states", states.len()),
+            ("force field bodies", field.len()),
+        ] {
+            if got != n {
+                return Err(KernelError::Length {
+                    what,
+                    expected: n,
+                    got,
+                });
+            }
+        }
+        check_dt(dt)?;
+        for g in [gravity.x, gravity.y] {
+            if !g.is_finite() {
+                return Err(ParamError {
+                    name: "gravity",
+                    value: g,
+                    rule: "finite",
+                }
+                .into());
+            }
+        }
+        for (index, b) in bodies.iter().enumerate() {
+            b.validate()
+                .map_err(|source| KernelError::Body { index, source })?;
+        }
+        for (index, s) in states.iter().enumerate() {
+            s.validate()
+                .map_err(|source| KernelError::State { index, source })?;
+        }
+        field.style.validate()?;
+        field.coeffs.validate()?;
+        if let Some(h) = &field.history {
+            h.validate_for(field.model)?;
+        }
+        Ok(Self::start(bodies, states, field, dt, gravity, rotation))
+    }
+
+    /// Sets the time step (finite and > 0) for the next steps.
+    pub fn set_dt(&mut self, dt: f64) -> Result<(), KernelError> {
+        check_dt(dt)?;
+        self.dt = dt;
+        Ok(())
+    }
+
+    fn start(
         bodies: Vec<Body>,
         states: &[BodyState],
         field: ForceField,
@@ -117,6 +195,16 @@ impl Simulation {
         sim.work.start(sim.field.forces());
         sim.field.history_dt = dt;
         sim
+    }
+
+    /// Number of bodies.
+    pub fn len(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// True if there are no bodies.
+    pub fn is_empty(&self) -> bool {
+        self.bodies.is_empty()
     }
 
     /// Work done by the j_a excess of the cohesive force (corrected law), ½·dt·(F(n)+F(n+1))·v(n+½).
@@ -212,7 +300,22 @@ impl Simulation {
         self.field.forces()
     }
 
+    /// [`Self::state`] that returns [`KernelError::Index`] for a body that does not exist.
+    pub fn try_state(&self, k: usize) -> Result<BodyState, KernelError> {
+        if k < self.poses.len() {
+            Ok(self.state(k))
+        } else {
+            Err(KernelError::Index {
+                index: k,
+                len: self.poses.len(),
+            })
+        }
+    }
+
     /// Current state of body `k` (synchronised full-step velocities).
+    ///
+    /// # Panics
+    /// If `k >= self.len()`, as slice indexing does ([`Self::try_state`] does not).
     pub fn state(&self, k: usize) -> BodyState {
         BodyState {
             center: self.poses[k].center,
@@ -301,9 +404,70 @@ impl Simulation {
         super::par::in_pool_awake(pool.as_deref(), || self.steps_on_pool(n));
     }
 
+    /// [`Self::steps`] that stops at a blow-up: after every step (and before the first) the
+    /// state is checked, and the lowest-index body whose state is non-finite at the first
+    /// step where any is reported ([`KernelError::NonFinite`], with that step; the step is
+    /// completed, so [`Self::state`] shows it). Bit for bit the same steps as
+    /// [`Self::steps`] otherwise; the check is one pass over the state per step.
+    pub fn try_steps(&mut self, n: u64) -> Result<(), KernelError> {
+        self.check_finite()?;
+        let pool = self.field.pool();
+        super::par::in_pool_awake(pool.as_deref(), || self.steps_checked(n, true))
+    }
+
+    /// The first body whose position, angle, velocity or angular velocity is not finite, and
+    /// which of them.
+    pub fn first_non_finite(&self) -> Option<(usize, &'static str)> {
+        let finite2 = |v: Vector2<f64>| v.x.is_finite() && v.y.is_finite();
+        (0..self.poses.len()).find_map(|k| {
+            let what = if !finite2(self.poses[k].center) {
+                "position"
+            } else if !finite2(self.rotor[k]) {
+                "angle"
+            } else if !finite2(self.twists[k].velocity) {
+                "velocity"
+            } else if !self.twists[k].omega.is_finite() {
+                "angular velocity"
+            } else {
+                return None;
+            };
+            Some((k, what))
+        })
+    }
+
+    /// True if every body's state is finite: x·0 is 0 for a finite x and NaN otherwise, so
+    /// one sum of such products, without branches, tells (it cannot overflow).
+    fn state_is_finite(&self) -> bool {
+        let mut z = 0.0;
+        for ((p, r), t) in self.poses.iter().zip(&self.rotor).zip(&self.twists) {
+            let (c, v) = (p.center, t.velocity);
+            z += c.x * 0.0 + c.y * 0.0 + r.x * 0.0 + r.y * 0.0;
+            z += v.x * 0.0 + v.y * 0.0 + t.omega * 0.0;
+        }
+        z == 0.0
+    }
+
+    /// `Ok` if every body's state is finite, else [`KernelError::NonFinite`] for the first
+    /// body that is not.
+    pub fn check_finite(&self) -> Result<(), KernelError> {
+        match self.first_non_finite() {
+            None => Ok(()),
+            Some((index, what)) => Err(KernelError::NonFinite {
+                index,
+                what,
+                step: self.step,
+            }),
+        }
+    }
+
     fn steps_on_pool(&mut self, n: u64) {
+        let _ = self.steps_checked(n, false);
+    }
+
+    /// `n` steps; with `check`, stops after the first step that leaves a non-finite state.
+    fn steps_checked(&mut self, n: u64, check: bool) -> Result<(), KernelError> {
         if n == 0 {
-            return;
+            return Ok(());
         }
         let (dt, rotation) = (self.dt, self.rotation);
         let pool = self.field.pool();
@@ -324,11 +488,30 @@ impl Simulation {
         self.forces(Some(dt));
         self.step += 1;
         for _ in 1..n {
+            // Positions and half-step velocities of the step just computed (a non-finite
+            // force shows in the velocities one step later).
+            if check && !self.state_is_finite() && self.first_non_finite().is_some() {
+                self.end_step(Some(dt), None);
+                return self.check_finite();
+            }
             self.end_step(Some(dt), Some(rotation));
             self.forces(Some(dt));
             self.step += 1;
         }
         self.end_step(Some(dt), None);
+        if check {
+            self.check_finite()
+        } else {
+            Ok(())
+        }
+    }
+}
+
+fn check_dt(dt: f64) -> Result<(), KernelError> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(())
+    } else {
+        Err(KernelError::TimeStep(dt))
     }
 }
 

@@ -4,6 +4,7 @@
 pub mod body;
 pub mod contact;
 pub mod develop;
+pub mod error;
 pub mod forces;
 pub mod history;
 pub mod integrate;
@@ -19,9 +20,12 @@ pub mod shape;
 pub use body::{Body, BodyError, BodyState, Pose, Twist};
 pub use contact::{ContactKind, ContactRecord};
 pub use develop::Corrections;
+pub use error::KernelError;
 pub use forces::{ForceField, Forces, Reorder, WorkTally};
 pub use history::{HistoryStore, Spring};
 pub use integrate::{RotationRule, Simulation};
 pub use neighbor::VerletList;
-pub use params::{CoeffTable, FrictionHistory, Model, PairCoeff, PairStyle, ParamError};
+pub use params::{
+    CoeffError, CoeffTable, FrictionHistory, HistoryError, Model, PairCoeff, PairStyle, ParamError,
+};
 pub use shape::{RoundedPolygon, ShapeError};

@@ -1,7 +1,7 @@
 //! Precision-independent parts of the plugin: errors, settings, rotation helpers.
 #![cfg_attr(not(any(feature = "f64", feature = "f32")), allow(dead_code))]
 
-use crate::kernel::{BodyError, ParamError, ShapeError};
+use crate::kernel::{BodyError, CoeffError, HistoryError, KernelError, ParamError, ShapeError};
 
 /// Why the stage refused a request or could not step. Handles are given as raw
 /// `(index, generation)` parts, the same for both precisions.
@@ -16,9 +16,18 @@ pub enum DemError {
     /// Mass, inertia or type out of range.
     #[error("bad body: {0}")]
     Body(#[from] BodyError),
-    /// A law parameter out of range.
+    /// A law parameter (or gravity, or a setting) out of range.
     #[error("bad parameter: {0}")]
     Param(#[from] ParamError),
+    /// A pair coefficient out of range, or a bad type.
+    #[error("bad pair coefficient: {0}")]
+    Coeff(#[from] CoeffError),
+    /// Friction-history parameters out of range.
+    #[error("bad friction history: {0}")]
+    History(#[from] HistoryError),
+    /// The kernel refused the grains (see the message).
+    #[error("{0}")]
+    Kernel(KernelError),
     /// No such rigid body in the set.
     #[error("unknown rigid body {0:?}")]
     UnknownBody((u32, u32)),
@@ -46,6 +55,29 @@ pub enum DemError {
     /// dt not finite and > 0.
     #[error("time step must be finite and > 0, got {0}")]
     BadTimeStep(f64),
+    /// A grain's state or force is not finite (the run blew up, or the grain was placed
+    /// beyond what the precision holds, e.g. |x| > 3.4e38 in f32). Nothing was applied.
+    #[error("grain {index} (rigid body {body:?}) has a non-finite {what} at step {step} (the state blew up: reduce dt?)")]
+    NonFinite {
+        /// Registration index of the grain.
+        index: usize,
+        /// Its rigid body, as raw `(index, generation)` parts.
+        body: (u32, u32),
+        /// What is not finite: `position`, `rotation`, `velocity`, `angular velocity`,
+        /// `force` or `torque`.
+        what: &'static str,
+        /// Steps taken by the stage when it was found.
+        step: u64,
+    },
+    /// A body to be registered has a non-finite state in Rapier's precision (f32 holds no
+    /// magnitude above 3.4e38); nothing was inserted.
+    #[error("grain {index} would have a non-finite {what} (f32 holds no magnitude above 3.4e38)")]
+    NonFiniteInput {
+        /// The registration index it would have had.
+        index: usize,
+        /// What is not finite: `position`, `rotation`, `velocity` or `angular velocity`.
+        what: &'static str,
+    },
     /// The given angle does not match the body's Rapier rotation.
     #[error("angle {given} does not match the body's rotation ({rapier} rad)")]
     AngleMismatch {
@@ -54,6 +86,38 @@ pub enum DemError {
         /// The angle of Rapier's rotation.
         rapier: f64,
     },
+}
+
+impl From<KernelError> for DemError {
+    fn from(e: KernelError) -> Self {
+        match e {
+            KernelError::Param(p) => DemError::Param(p),
+            KernelError::Coeff(c) => DemError::Coeff(c),
+            KernelError::History(h) => DemError::History(h),
+            KernelError::Body { source, .. } => DemError::Body(source),
+            e => DemError::Kernel(e),
+        }
+    }
+}
+
+impl DemSettings {
+    /// Checks the settings: a Verlet skin, if given, finite and >= 0; the collision-group bit
+    /// in 0–31. (`threads` 0 counts as 1.)
+    pub fn validate(&self) -> Result<(), DemError> {
+        if let Some(skin) = self.verlet_skin {
+            if !(skin.is_finite() && skin >= 0.0) {
+                return Err(DemError::Param(ParamError {
+                    name: "verlet_skin",
+                    value: skin,
+                    rule: "finite and >= 0",
+                }));
+            }
+        }
+        match self.dem_group {
+            Some(bit) if bit > 31 => Err(DemError::BadGroup(bit)),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// How the orientation of dynamic DEM bodies advances.

@@ -108,8 +108,23 @@ impl DemStage {
         self.model
     }
 
-    /// A stage with a given law, per type pair table and settings (parameters checked by the
-    /// caller, e.g. a validated scene).
+    /// [`Self::with_table`] with the style, the coefficients and the settings checked
+    /// ([`PairStyle::validate`], [`CoeffTable::validate`], [`DemSettings::validate`]).
+    pub fn try_with_table(
+        model: Model,
+        style: PairStyle,
+        coeffs: CoeffTable,
+        settings: DemSettings,
+    ) -> Result<Self, DemError> {
+        style.validate()?;
+        coeffs.validate()?;
+        settings.validate()?;
+        Ok(Self::with_table(model, style, coeffs, settings))
+    }
+
+    /// A stage with a given law, per type pair table and settings, unchecked:
+    /// [`Self::try_with_table`] checks them now; otherwise the first evaluation (or step)
+    /// returns the error of a parameter out of range.
     pub fn with_table(
         model: Model,
         style: PairStyle,
@@ -148,32 +163,29 @@ impl DemStage {
         self.invalidate_field();
     }
 
-    /// Sets the friction history of the corrected law (`Model::Fraige`; ignored by the LAMMPS
-    /// law). Springs start empty.
-    pub fn set_friction_history(&mut self, history: Option<FrictionHistory>) {
+    /// Sets the friction history (`lammps-develop`, `fraige`; ignored by the 2025 law), checked
+    /// ([`FrictionHistory::validate_for`]: stiffnesses finite and >= 0); a refused one changes
+    /// nothing. The springs of the pairs that touch are kept.
+    pub fn set_friction_history(
+        &mut self,
+        history: Option<FrictionHistory>,
+    ) -> Result<(), DemError> {
+        if let Some(h) = &history {
+            h.validate_for(self.model)?;
+        }
         self.history = history;
         self.invalidate_field();
+        Ok(())
     }
 
-    /// Sets the coefficients of the type pair (i, j); false if a type is 0 or the values are
-    /// out of range.
-    pub fn set_pair_coeff(&mut self, i: u32, j: u32, coeff: PairCoeff) -> bool {
-        if i == 0 || j == 0 || coeff.validate().is_err() {
-            return false;
-        }
-        let need = i.max(j) as usize;
-        if need > self.coeffs.num_types() {
-            let mut t = CoeffTable::new(need, self.coeffs.get(1, 1));
-            for a in 1..=self.coeffs.num_types() as u32 {
-                for b in a..=self.coeffs.num_types() as u32 {
-                    t.set(a, b, self.coeffs.get(a, b));
-                }
-            }
-            self.coeffs = t;
-        }
-        self.coeffs.set(i, j, coeff);
+    /// Sets the coefficients of the type pair (i, j), any types >= 1 (the table grows by one
+    /// entry, not by the largest type squared); refuses type 0 and values out of range
+    /// ([`DemError::Coeff`]), changing nothing.
+    pub fn set_pair_coeff(&mut self, i: u32, j: u32, coeff: PairCoeff) -> Result<(), DemError> {
+        self.coeffs.reserve_types(i.max(j) as usize);
+        self.coeffs.try_set(i, j, coeff)?;
         self.invalidate_field();
-        true
+        Ok(())
     }
 
     /// Number of registered grains.
@@ -247,10 +259,11 @@ impl DemStage {
         self.entries.get(k).map(|e| e.id)
     }
 
-    pub(super) fn ensure_field(&mut self) {
+    pub(super) fn ensure_field(&mut self) -> Result<(), DemError> {
         if self.field.is_some() {
-            return;
+            return Ok(());
         }
+        self.settings.validate()?;
         let bodies: Vec<Body> = self.entries.iter().map(|e| e.body.clone()).collect();
         let thetas: Vec<f64> = self.entries.iter().map(|e| e.theta0).collect();
         let skin = self.settings.verlet_skin.unwrap_or_else(|| {
@@ -262,18 +275,18 @@ impl DemStage {
                 / n;
             (0.2 * mean).max(1e-3 * self.style.cutoff.max(1.0))
         });
-        let mut field = ForceField::new(
+        let mut field = ForceField::try_new(
             self.model,
             self.style,
             self.coeffs.clone(),
             &bodies,
             &thetas,
             skin,
-        );
+        )?;
         field.record_contacts = self.settings.record_contacts;
         // The stage reports candidate pairs by grain index: keep the memory order.
         field.reorder = crate::kernel::forces::Reorder::Never;
-        field.history = self.history.clone();
+        field.set_history(self.history.clone())?;
         field.set_threads(self.settings.threads);
         field.set_ids(self.entries.iter().map(|e| e.id).collect());
         *field.springs_mut() = std::mem::take(&mut self.kept_springs);
@@ -284,6 +297,7 @@ impl DemStage {
         self.twists.resize(self.entries.len(), Twist::default());
         self.poses.truncate(self.entries.len());
         self.twists.truncate(self.entries.len());
+        Ok(())
     }
 
     /// Computes the kernel forces of the current Rapier state (poses and velocities) without
@@ -293,13 +307,14 @@ impl DemStage {
     /// Evaluating the same state again (no step, no change in Rapier since) reuses the last
     /// result, so friction-history springs advance exactly once per step.
     pub fn evaluate(&mut self, bodies: &RigidBodySet) -> Result<(), DemError> {
-        self.ensure_field();
+        self.ensure_field()?;
         let mut same = self.fresh;
         for (k, e) in self.entries.iter_mut().enumerate() {
             let rb = bodies
                 .get(e.handle.body)
                 .ok_or(DemError::MissingBody(raw_body(e.handle.body)))?;
             e.dynamic = rb.is_dynamic();
+            e.enabled = rb.is_enabled();
             e.body.fixed = !e.dynamic;
             let z = *rb.rotation();
             if (z.re, z.im) != e.written {
@@ -326,6 +341,27 @@ impl DemStage {
                     omega: to64(rb.angvel()),
                 }
             };
+            let finite2 = |v: Vector2<f64>| v.x.is_finite() && v.y.is_finite();
+            let bad = if !finite2(pose.center) {
+                Some("position")
+            } else if !finite2(pose.rot) {
+                Some("rotation")
+            } else if !finite2(twist.velocity) {
+                Some("velocity")
+            } else if !twist.omega.is_finite() {
+                Some("angular velocity")
+            } else {
+                None
+            };
+            if let Some(what) = bad {
+                self.fresh = false;
+                return Err(DemError::NonFinite {
+                    index: k,
+                    body: raw_body(e.handle.body),
+                    what,
+                    step: self.steps,
+                });
+            }
             same &= self.poses[k] == pose && self.twists[k] == twist;
             self.poses[k] = pose;
             self.twists[k] = twist;
@@ -335,7 +371,27 @@ impl DemStage {
         }
         if let Some(field) = self.field.as_mut() {
             field.history_dt = self.pending_dt;
-            field.compute(&self.poses, &self.twists);
+            let f = field.compute(&self.poses, &self.twists);
+            let bad = f.force.iter().zip(&f.torque).enumerate().find_map(|(k, (v, t))| {
+                if !(v.x.is_finite() && v.y.is_finite()) {
+                    Some((k, "force"))
+                } else if !t.is_finite() {
+                    Some((k, "torque"))
+                } else {
+                    None
+                }
+            });
+            if let Some((index, what)) = bad {
+                // Nothing is applied: the next evaluation computes again.
+                self.fresh = false;
+                self.evaluated = false;
+                return Err(DemError::NonFinite {
+                    index,
+                    body: raw_body(self.entries[index].handle.body),
+                    what,
+                    step: self.steps,
+                });
+            }
             // Rapier's velocities are the half-step ones, v(n−½), as the tallies need.
             if self.pending_dt > 0.0 {
                 let entries = &self.entries;
@@ -361,6 +417,7 @@ impl DemStage {
         bodies: &mut RigidBodySet,
         gravity: Vector,
     ) -> Result<(), DemError> {
+        check_gravity(gravity)?;
         self.evaluate(bodies)?;
         let Some(field) = self.field.as_ref() else {
             return Ok(());
@@ -392,9 +449,17 @@ impl DemStage {
     /// rotation of every dynamic grain by the LAMMPS Richardson update with the step's angular
     /// velocity; tracks the continuous angles.
     pub fn finish_step(&mut self, bodies: &mut RigidBodySet, dt: Real) -> Result<(), DemError> {
-        let dt = to64(dt);
+        let dt = check_dt(dt)?;
         let richardson = self.settings.rotation == DemRotation::Richardson;
-        for e in self.entries.iter_mut() {
+        let mut quarantined = None;
+        for (k, e) in self.entries.iter_mut().enumerate() {
+            // Rapier rolls back and disables a body whose state went non-finite in the step
+            // (its quarantine): the run blew up.
+            if let Some(rb) = bodies.get(e.handle.body) {
+                if e.dynamic && e.enabled && !rb.is_enabled() && quarantined.is_none() {
+                    quarantined = Some(k);
+                }
+            }
             if !(e.dynamic && richardson) {
                 if !bodies.contains(e.handle.body) {
                     return Err(DemError::MissingBody(raw_body(e.handle.body)));
@@ -418,7 +483,15 @@ impl DemStage {
         self.steps += 1;
         self.fresh = false;
         self.pending_dt = dt;
-        Ok(())
+        match quarantined {
+            None => Ok(()),
+            Some(index) => Err(DemError::NonFinite {
+                index,
+                body: raw_body(self.entries[index].handle.body),
+                what: "state (Rapier rolled the grain back and disabled it)",
+                step: self.steps,
+            }),
+        }
     }
 
     /// One DEM step through Rapier: force stage, `PhysicsPipeline::step` with the DEM hooks
@@ -441,9 +514,7 @@ impl DemStage {
         hooks: &dyn PhysicsHooks,
         events: &dyn EventHandler,
     ) -> Result<(), DemError> {
-        if !(params.dt.is_finite() && params.dt > 0.0) {
-            return Err(DemError::BadTimeStep(to64(params.dt)));
-        }
+        check_dt(params.dt)?;
         // On a DEM pool, the whole step runs on it, the other workers polling through
         // Rapier's serial step (see `SceneWorld::steps_timed`).
         let pool = self.field.as_ref().and_then(|f| f.pool());
@@ -535,6 +606,8 @@ impl DemStage {
         dt: Real,
     ) -> Result<BodyState, DemError> {
         let e = self.entries.get(k).ok_or(DemError::UnknownIndex(k))?;
+        check_dt(dt)?;
+        check_gravity(gravity)?;
         let rb = bodies
             .get(e.handle.body)
             .ok_or(DemError::MissingBody(raw_body(e.handle.body)))?;
@@ -585,6 +658,8 @@ impl DemStage {
         gravity: Vector,
         dt: Real,
     ) -> Result<DemEnergies, DemError> {
+        check_dt(dt)?;
+        check_gravity(gravity)?;
         self.evaluate(bodies)?;
         let mut e = DemEnergies {
             pair: self.pair_energy(),
@@ -644,4 +719,27 @@ impl DemStage {
             missing_in_rapier: missing,
         }
     }
+}
+
+/// dt as f64, if finite and > 0.
+fn check_dt(dt: Real) -> Result<f64, DemError> {
+    let dt = to64(dt);
+    if dt.is_finite() && dt > 0.0 {
+        Ok(dt)
+    } else {
+        Err(DemError::BadTimeStep(dt))
+    }
+}
+
+fn check_gravity(gravity: Vector) -> Result<(), DemError> {
+    for g in [gravity.x, gravity.y] {
+        if !g.is_finite() {
+            return Err(DemError::Param(crate::kernel::ParamError {
+                name: "gravity",
+                value: to64(g),
+                rule: "finite",
+            }));
+        }
+    }
+    Ok(())
 }
