@@ -744,7 +744,19 @@ pub fn import_lammps_text(
         }
     }
 
+    let b = data.header.bounds;
+    let periodic = script
+        .as_ref()
+        .and_then(|s| s.boundary.as_ref())
+        .map_or([false, false], |bd| {
+            [bd.value[0] == "p", bd.value[1] == "p"]
+        });
     let scene = SceneFile {
+        sim_box: (periodic[0] || periodic[1]).then_some(crate::app::scene::BoxFile {
+            lo: [b.lo[0], b.lo[1]],
+            hi: [b.hi[0], b.hi[1]],
+            periodic,
+        }),
         model: Some(model.clone()),
         params: coeffs.params,
         pair_coeff: (!coeffs.pair_coeff.is_empty()).then(|| coeffs.pair_coeff.clone()),
@@ -828,13 +840,6 @@ pub fn import_lammps_text(
         return Err(at(origin, format!("{what}: {message}")));
     }
 
-    let b = data.header.bounds;
-    let periodic = script
-        .as_ref()
-        .and_then(|s| s.boundary.as_ref())
-        .map_or([false, false], |bd| {
-            [bd.value[0] == "p", bd.value[1] == "p"]
-        });
     Ok(Imported {
         scene,
         ids: bodies.iter().map(|b| b.id).collect(),
@@ -934,10 +939,22 @@ fn check_script(
         }
     }
     if let Some(bd) = &s.boundary {
-        if bd.value[0] == "p" || bd.value[1] == "p" {
+        for axis in &bd.value[..2] {
+            if axis.starts_with('s') || axis.starts_with('m') || axis.len() > 1 {
+                return Err(at(
+                    here(bd.line),
+                    format!(
+                        "boundary {} {} {}: a scene's axis is periodic (p) or unbounded (f); \
+                         shrink-wrapped or mixed boundaries are refused",
+                        bd.value[0], bd.value[1], bd.value[2]
+                    ),
+                ));
+            }
+        }
+        if bd.value[..2].iter().any(|a| a == "f") {
             warnings.push(format!(
-                "{}:{}: boundary {} {} {}: the periodic box is ignored (the scene format has no \
-                 box yet: the bodies are imported into open space, at their positions as written)",
+                "{}:{}: boundary {} {} {}: a non-periodic axis is unbounded in the scene (LAMMPS's \
+                 f loses the atoms that leave the box)",
                 s.file, bd.line, bd.value[0], bd.value[1], bd.value[2]
             ));
         }

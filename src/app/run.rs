@@ -48,6 +48,10 @@ pub struct BodySnapshot {
     pub velocity: [f64; 2],
     /// Angular velocity.
     pub omega: f64,
+    /// In a periodic box, the periods the body has been wrapped by (its unwrapped centre is
+    /// `center` + image·L, LAMMPS's image flags); absent in open space.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image: Option<[i32; 2]>,
 }
 
 /// One snapshot of `run`.
@@ -81,13 +85,12 @@ pub struct RunOutput {
 /// Kernel forces of a scene as given.
 pub fn forces_of(scene: &Scene) -> ForcesOutput {
     let mut field = scene.force_field(0.0);
-    let poses: Vec<_> = scene
-        .states
+    let (states, _) = scene.wrapped_states();
+    let poses: Vec<_> = states
         .iter()
         .map(|s| crate::kernel::Pose::at(s.center))
         .collect();
-    let twists: Vec<_> = scene
-        .states
+    let twists: Vec<_> = states
         .iter()
         .map(|s| crate::kernel::Twist {
             velocity: s.velocity,
@@ -122,11 +125,13 @@ pub fn snapshot(sim: &Simulation) -> Snapshot {
         bodies: sim
             .states()
             .iter()
-            .map(|s| BodySnapshot {
+            .enumerate()
+            .map(|(k, s)| BodySnapshot {
                 center: [s.center.x, s.center.y],
                 theta: s.theta,
                 velocity: [s.velocity.x, s.velocity.y],
                 omega: s.omega,
+                image: sim.field.periodic().map(|_| sim.image(k)),
             })
             .collect(),
     }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::kernel::{
     Body, BodyState, CoeffTable, ForceField, FrictionHistory, Model, PairCoeff, PairStyle,
-    RotationRule, RoundedPolygon, Simulation,
+    PeriodicBox, RotationRule, RoundedPolygon, Simulation,
 };
 
 /// What is wrong with a scene, and where.
@@ -90,6 +90,18 @@ pub struct HistoryFile {
     pub k_t: Option<f64>,
 }
 
+/// `box` of a scene file: a box with periodic axes (no key: open space).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxFile {
+    /// Lower corner.
+    pub lo: [f64; 2],
+    /// Upper corner.
+    pub hi: [f64; 2],
+    /// Which axes (x, y) are periodic (a non-periodic axis stays unbounded).
+    pub periodic: [bool; 2],
+}
+
 /// One body of a scene file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -137,9 +149,12 @@ pub struct SceneFile {
     /// Gravity acceleration.
     #[serde(default)]
     pub gravity: Option<[f64; 2]>,
-    /// Friction history (corrected law only).
+    /// Friction history (`lammps-develop`, `fraige`).
     #[serde(default)]
     pub history: Option<HistoryFile>,
+    /// A box with periodic axes (none: open space).
+    #[serde(default, rename = "box")]
+    pub sim_box: Option<BoxFile>,
     /// The bodies.
     pub bodies: Vec<BodyFile>,
     /// Number of steps (run, record, bench).
@@ -181,6 +196,8 @@ pub struct Scene {
     pub states: Vec<BodyState>,
     /// Friction history (`lammps-develop`, `fraige`).
     pub history: Option<FrictionHistory>,
+    /// The periodic box (none, or no periodic axis: open space).
+    pub periodic: Option<PeriodicBox>,
     default_coeff: PairCoeff,
     pair_coeff_entries: Vec<(u32, u32, PairCoeff)>,
     steps: Option<i64>,
@@ -423,6 +440,37 @@ impl Scene {
                     .push(((e.types[0] as u32, e.types[1] as u32), k_t));
             }
         }
+        let periodic = match raw.sim_box {
+            None => None,
+            Some(b) => {
+                let v = |what: &str, p: [f64; 2]| cx.vec2(&format!("box.{what}"), p);
+                let pbox = PeriodicBox::new(v("lo", b.lo)?, v("hi", b.hi)?, b.periodic)
+                    .map_err(|e| cx.invalid("box", e.to_string()))?;
+                // A box far smaller than the interaction reach would need a square number of
+                // images per body: refused above 64 periods per reach.
+                let reach = 2.0
+                    * bodies
+                        .iter()
+                        .map(|b| b.shape.bounding_radius())
+                        .fold(0.0, f64::max)
+                    + style.cutoff;
+                let l = pbox.length();
+                for (a, axis) in [(0, "x"), (1, "y")] {
+                    if pbox.periodic[a]
+                        && reach / l[a] > crate::kernel::periodic::MAX_IMAGES_PER_AXIS as f64
+                    {
+                        return Err(cx.invalid(
+                            "box",
+                            format!(
+                                "the periodic {axis} length {} is below 1/64 of the interaction reach {reach}: too many images",
+                                l[a]
+                            ),
+                        ));
+                    }
+                }
+                pbox.any_periodic().then_some(pbox)
+            }
+        };
         Ok(Scene {
             model,
             style,
@@ -431,6 +479,7 @@ impl Scene {
             bodies,
             states,
             history,
+            periodic,
             default_coeff: default,
             pair_coeff_entries,
             steps: raw.steps,
@@ -497,7 +546,21 @@ impl Scene {
             skin,
         );
         field.history = self.history.clone();
+        field.set_periodic(self.periodic);
         field
+    }
+
+    /// The initial states with the centres wrapped into the periodic box (as LAMMPS's
+    /// read_data does), and their image counts; the states as given in open space.
+    pub fn wrapped_states(&self) -> (Vec<BodyState>, Vec<[i32; 2]>) {
+        let mut images = vec![[0, 0]; self.states.len()];
+        let mut states = self.states.clone();
+        if let Some(pbox) = &self.periodic {
+            for (s, im) in states.iter_mut().zip(&mut images) {
+                s.center = pbox.wrap_initial(s.center, im);
+            }
+        }
+        (states, images)
     }
 
     /// A default Verlet skin for runs: a fifth of the mean bounding radius (never zero).

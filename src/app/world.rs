@@ -53,9 +53,12 @@ impl SceneWorld {
         let mut stage =
             DemStage::try_with_table(scene.model, scene.style, scene.coeffs.clone(), settings)?;
         stage.set_friction_history(scene.history.clone())?;
+        stage.set_periodic_box(scene.periodic);
         let mut bodies = RigidBodySet::new();
         let mut colliders = ColliderSet::new();
-        for (b, s) in scene.bodies.iter().zip(&scene.states) {
+        // In a periodic box the centres start wrapped into it, as LAMMPS's read_data does.
+        let (states, images) = scene.wrapped_states();
+        for (b, s) in scene.bodies.iter().zip(&states) {
             let builder = if b.fixed {
                 super::rapier::dynamics::RigidBodyBuilder::fixed()
             } else {
@@ -73,6 +76,7 @@ impl SceneWorld {
                 .angle(s.theta);
             stage.insert_body(&mut bodies, &mut colliders, builder, grain)?;
         }
+        stage.set_images(&images);
         Ok(Self {
             stage,
             bodies,
@@ -205,11 +209,13 @@ impl SceneWorld {
                 .then_some(self.stage.work().1),
             bodies: states
                 .iter()
-                .map(|s| BodySnapshot {
+                .enumerate()
+                .map(|(k, s)| BodySnapshot {
                     center: [s.center.x, s.center.y],
                     theta: s.theta,
                     velocity: [s.velocity.x, s.velocity.y],
                     omega: s.omega,
+                    image: self.stage.periodic().map(|_| self.stage.image(k)),
                 })
                 .collect(),
         })

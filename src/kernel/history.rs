@@ -14,9 +14,37 @@ use nalgebra::Vector2;
 pub struct Spring {
     /// Stable ids of the two bodies, lower first.
     pub ids: (u64, u64),
+    /// In a periodic box, the shift (in periods) of the second body's image as seen from the
+    /// first: a pair can touch through several images at once, each with its spring; [0, 0]
+    /// for a direct pair.
+    pub shift: [i32; 2],
     /// Tangential displacement ξ, seen from the body of the lower id (the other body's spring
     /// is −ξ).
     pub xi: Vector2<f64>,
+}
+
+impl Spring {
+    /// The spring of the pair (`a`, `b`'s image at `shift`) with ξ seen from `a`, stored in
+    /// the store's orientation (lower id first).
+    pub fn new(a: u64, b: u64, shift: [i32; 2], xi: Vector2<f64>) -> Self {
+        if a <= b {
+            Self {
+                ids: (a, b),
+                shift,
+                xi,
+            }
+        } else {
+            Self {
+                ids: (b, a),
+                shift: [-shift[0], -shift[1]],
+                xi: -xi,
+            }
+        }
+    }
+
+    fn key(&self) -> ((u64, u64), [i32; 2]) {
+        (self.ids, self.shift)
+    }
 }
 
 /// The springs of the last evaluation, sorted by ids, so lookups are binary searches.
@@ -49,8 +77,15 @@ impl HistoryStore {
     /// The spring ξ of the pair of bodies with ids `a` and `b` (either order), seen from `a`.
     #[inline]
     pub fn lookup(&self, a: u64, b: u64) -> Option<Vector2<f64>> {
-        let key = (a.min(b), a.max(b));
-        let k = self.springs.binary_search_by(|s| s.ids.cmp(&key)).ok()?;
+        self.lookup_image(a, b, [0, 0])
+    }
+
+    /// The spring ξ, seen from `a`, of the pair of `a` with the image of `b` at `shift`.
+    #[inline]
+    pub fn lookup_image(&self, a: u64, b: u64, shift: [i32; 2]) -> Option<Vector2<f64>> {
+        let probe = Spring::new(a, b, shift, Vector2::zeros());
+        let key = probe.key();
+        let k = self.springs.binary_search_by(|s| s.key().cmp(&key)).ok()?;
         let xi = self.springs[k].xi;
         Some(if a <= b { xi } else { -xi })
     }
@@ -62,8 +97,8 @@ impl HistoryStore {
         for p in parts {
             self.springs.extend_from_slice(p);
         }
-        if !self.springs.windows(2).all(|w| w[0].ids < w[1].ids) {
-            self.springs.sort_unstable_by_key(|s| s.ids);
+        if !self.springs.windows(2).all(|w| w[0].key() < w[1].key()) {
+            self.springs.sort_unstable_by_key(|s| s.key());
         }
     }
 
@@ -71,19 +106,14 @@ impl HistoryStore {
     /// the last one given.
     pub fn set(&mut self, springs: impl IntoIterator<Item = Spring>) {
         self.springs.clear();
-        self.springs.extend(springs.into_iter().map(|s| {
-            if s.ids.0 <= s.ids.1 {
-                s
-            } else {
-                Spring {
-                    ids: (s.ids.1, s.ids.0),
-                    xi: -s.xi,
-                }
-            }
-        }));
-        self.springs.sort_by_key(|s| s.ids);
+        self.springs.extend(
+            springs
+                .into_iter()
+                .map(|s| Spring::new(s.ids.0, s.ids.1, s.shift, s.xi)),
+        );
+        self.springs.sort_by_key(|s| s.key());
         self.springs.reverse();
-        self.springs.dedup_by_key(|s| s.ids);
+        self.springs.dedup_by_key(|s| s.key());
         self.springs.reverse();
     }
 }

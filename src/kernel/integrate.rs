@@ -49,6 +49,9 @@ pub struct Simulation {
     turns: Vec<i64>,
     /// Angular momentum about z (LAMMPS integrates L, not ω).
     angmom: Vec<f64>,
+    /// In a periodic box (the force field's), the periods each body has been wrapped by since
+    /// the scene's positions (LAMMPS's image flags); empty in open space.
+    image: Vec<[i32; 2]>,
     force: Vec<Vector2<f64>>,
     torque: Vec<f64>,
     energy: f64,
@@ -165,6 +168,7 @@ impl Simulation {
                 })
                 .collect(),
             rotor: vec![Vector2::new(1.0, 0.0); n],
+            image: Vec::new(),
             theta0: states.iter().map(|s| s.theta).collect(),
             turns: vec![0; n],
             angmom: states
@@ -189,6 +193,13 @@ impl Simulation {
         // LAMMPS stores L and derives ω = L/I, also for the first force evaluation.
         for (k, b) in sim.bodies.iter().enumerate() {
             sim.twists[k].omega = sim.angmom[k] / b.izz;
+        }
+        // In a periodic box the centres are wrapped into it as LAMMPS's read_data does.
+        if let Some(pbox) = sim.field.periodic().copied() {
+            sim.image = vec![[0, 0]; n];
+            for (p, im) in sim.poses.iter_mut().zip(&mut sim.image) {
+                p.center = pbox.wrap_initial(p.center, im);
+            }
         }
         sim.field.history_dt = 0.0;
         sim.forces_and_loads(None);
@@ -248,6 +259,7 @@ impl Simulation {
             + h(&self.theta0)
             + h(&self.turns)
             + h(&self.angmom)
+            + h(&self.image)
             + h(&self.force)
             + h(&self.torque)
             + self.work.memory_bytes()
@@ -484,6 +496,7 @@ impl Simulation {
         super::par::for_blocks(pool.as_deref(), block, &|_, b| {
             b.kick_drift_rotate(dt, rotation)
         });
+        self.wrap();
         self.field.history_dt = dt;
         self.forces(Some(dt));
         self.step += 1;
@@ -495,6 +508,7 @@ impl Simulation {
                 return self.check_finite();
             }
             self.end_step(Some(dt), Some(rotation));
+            self.wrap();
             self.forces(Some(dt));
             self.step += 1;
         }
@@ -504,6 +518,34 @@ impl Simulation {
         } else {
             Ok(())
         }
+    }
+}
+
+impl Simulation {
+    /// In a periodic box, wraps every moving body back into it after the drift (LAMMPS's
+    /// `pbc()` at each re-neighbouring, which the parity runs do every step) and counts its
+    /// images; a wrap moves the centre by a period, so the Verlet list is rebuilt at the next
+    /// evaluation (the images, and the roles of the pairs through the boundary, change).
+    fn wrap(&mut self) {
+        let Some(pbox) = self.field.periodic().copied() else {
+            return;
+        };
+        for ((p, im), b) in self
+            .poses
+            .iter_mut()
+            .zip(&mut self.image)
+            .zip(&self.inertia)
+        {
+            if !b.fixed {
+                pbox.wrap_step(&mut p.center, im);
+            }
+        }
+    }
+
+    /// The periods body `k` has been wrapped by (LAMMPS's image flags: its unwrapped centre is
+    /// the centre + image·L); [0, 0] in open space.
+    pub fn image(&self, k: usize) -> [i32; 2] {
+        self.image.get(k).copied().unwrap_or([0, 0])
     }
 }
 

@@ -15,6 +15,7 @@ pub mod neighbor;
 pub mod pair;
 pub(crate) mod par;
 pub mod params;
+pub mod periodic;
 pub mod shape;
 
 pub use body::{Body, BodyError, BodyState, Pose, Twist};
@@ -28,4 +29,5 @@ pub use neighbor::VerletList;
 pub use params::{
     CoeffError, CoeffTable, FrictionHistory, HistoryError, Model, PairCoeff, PairStyle, ParamError,
 };
+pub use periodic::{BoxError, PeriodicBox};
 pub use shape::{RoundedPolygon, ShapeError};

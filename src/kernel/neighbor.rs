@@ -2,6 +2,8 @@
 
 use nalgebra::Vector2;
 
+use super::periodic::{lists_image_pair, PeriodicBox};
+
 /// A Verlet list of candidate pairs (i < j), sorted, rebuilt only when some body has moved
 /// more than half the skin since the last build.
 ///
@@ -13,6 +15,11 @@ pub struct VerletList {
     /// Skin added to every pair's reach.
     pub skin: f64,
     pairs: Vec<(u32, u32)>,
+    /// With a periodic box: the shift (in periods) of each pair's second body, parallel to
+    /// `pairs` (empty in open space).
+    shifts: Vec<[i32; 2]>,
+    /// The periodic box, if any.
+    periodic: Option<PeriodicBox>,
     anchor: Vec<Vector2<f64>>,
     builds: u64,
     // cell-list scratch, reused
@@ -20,6 +27,9 @@ pub struct VerletList {
     cell_start: Vec<u32>,
     order: Vec<u32>,
     fill: Vec<u32>,
+    /// Periodic scratch: bodies and image points, and each image's body and shift.
+    points: Vec<Vector2<f64>>,
+    ghosts: Vec<(u32, [i32; 2])>,
 }
 
 impl VerletList {
@@ -31,15 +41,37 @@ impl VerletList {
         }
     }
 
-    /// The current candidate pairs, (i, j) with i < j, in lexicographic order.
+    /// The current candidate pairs, (i, j) with i < j, in lexicographic order; with a
+    /// periodic box, by i then j and shift, where j may be ≤ i (an image pair: i is then the
+    /// role LAMMPS gives, see [`Self::shifts`]).
     pub fn pairs(&self) -> &[(u32, u32)] {
         &self.pairs
+    }
+
+    /// With a periodic box, the shift in periods of each pair's second body (parallel to
+    /// [`Self::pairs`]; [0, 0] for a direct pair); empty in open space.
+    pub fn shifts(&self) -> &[[i32; 2]] {
+        &self.shifts
+    }
+
+    /// Sets the periodic box (`None`: open space); the next update rebuilds.
+    pub fn set_periodic(&mut self, pbox: Option<PeriodicBox>) {
+        self.periodic = pbox;
+        self.invalidate();
+    }
+
+    /// The periodic box, if any.
+    pub fn periodic(&self) -> Option<&PeriodicBox> {
+        self.periodic.as_ref()
     }
 
     /// Heap bytes held (pairs, anchors and the cell-list scratch).
     pub fn memory_bytes(&self) -> usize {
         use super::par::heap_bytes;
         heap_bytes(&self.pairs)
+            + heap_bytes(&self.shifts)
+            + heap_bytes(&self.points)
+            + heap_bytes(&self.ghosts)
             + heap_bytes(&self.anchor)
             + heap_bytes(&self.cell_of)
             + heap_bytes(&self.cell_start)
@@ -123,17 +155,46 @@ impl VerletList {
     pub fn build(&mut self, centers: &[Vector2<f64>], reach: &[f64], extra: f64) {
         self.builds += 1;
         self.pairs.clear();
+        self.shifts.clear();
         self.anchor.clear();
         self.anchor.extend_from_slice(centers);
+        if let Some(pbox) = self.periodic.filter(|b| b.any_periodic()) {
+            self.build_periodic(&pbox, centers, reach, extra);
+            return;
+        }
         let n = centers.len();
         if n < 2 {
             return;
         }
-        let finite = |c: &Vector2<f64>| c.x.is_finite() && c.y.is_finite();
         let max_reach = reach.iter().cloned().fold(0.0, f64::max);
+        let grid = self.grid(centers, max_reach, extra);
+        let limit_base = extra + self.skin;
+        for i in 0..n {
+            let first = self.pairs.len();
+            let (order, cell_start, cell_of) = (&self.order, &self.cell_start, &self.cell_of);
+            grid.neighbours(cell_of[i] as usize, cell_start, order, |j| {
+                let j = j as usize;
+                if j <= i {
+                    return;
+                }
+                // A relative hair of slack: the pair routine applies the exact rule.
+                let lim = (reach[i] + reach[j] + limit_base) * (1.0 + 1e-12);
+                if within(centers[i] - centers[j], lim) {
+                    self.pairs.push((i as u32, j as u32));
+                }
+            });
+            self.pairs[first..].sort_unstable();
+        }
+    }
+
+    /// The cell grid over `points`: fills `cell_of`, `cell_start` and `order` (the points
+    /// sorted by cell; non-finite points go to an extra cell no one visits).
+    fn grid(&mut self, points: &[Vector2<f64>], max_reach: f64, extra: f64) -> Grid {
+        let n = points.len();
+        let finite = |c: &Vector2<f64>| c.x.is_finite() && c.y.is_finite();
         let mut lo = Vector2::new(f64::INFINITY, f64::INFINITY);
         let mut hi = Vector2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for c in centers.iter().filter(|c| finite(c)) {
+        for c in points.iter().filter(|c| finite(c)) {
             lo = lo.inf(c);
             hi = hi.sup(c);
         }
@@ -174,9 +235,8 @@ impl VerletList {
         };
         let half = 0.5 * cell;
         let ncell = nx * ny;
-        // Non-finite centres go to an extra cell (index `ncell`) that no one visits.
         self.cell_of.clear();
-        self.cell_of.extend(centers.iter().map(|c| {
+        self.cell_of.extend(points.iter().map(|c| {
             if !finite(c) {
                 return ncell as u32;
             }
@@ -184,7 +244,7 @@ impl VerletList {
             let cy = (((0.5 * c.y - half_lo.y) / half) as usize).min(ny - 1);
             (cy * nx + cx) as u32
         }));
-        // Counting sort of the bodies by cell.
+        // Counting sort of the points by cell.
         self.cell_start.clear();
         self.cell_start.resize(ncell + 2, 0);
         for &c in &self.cell_of {
@@ -201,41 +261,135 @@ impl VerletList {
             self.order[self.fill[c as usize] as usize] = i as u32;
             self.fill[c as usize] += 1;
         }
-        let limit_base = extra + self.skin;
-        for i in 0..n {
-            let ci = self.cell_of[i] as usize;
-            if ci == ncell {
+        Grid { nx, ny, ncell }
+    }
+
+    /// The periodic list: the direct pairs (i < j, no minimum image) and every pair of a body
+    /// i with an image of a body k (k = i included) that LAMMPS's half list holds
+    /// ([`lists_image_pair`]), found among the images within reach of the bodies' extent.
+    fn build_periodic(
+        &mut self,
+        pbox: &PeriodicBox,
+        centers: &[Vector2<f64>],
+        reach: &[f64],
+        extra: f64,
+    ) {
+        let n = centers.len();
+        let max_reach = reach.iter().cloned().fold(0.0, f64::max);
+        let margin = 2.0 * max_reach + extra + self.skin;
+        let finite = |c: &Vector2<f64>| c.x.is_finite() && c.y.is_finite();
+        let mut lo = Vector2::new(f64::INFINITY, f64::INFINITY);
+        let mut hi = Vector2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for c in centers.iter().filter(|c| finite(c)) {
+            lo = lo.inf(c);
+            hi = hi.sup(c);
+        }
+        // The images within `margin` of the bodies' extent (every image a body can reach).
+        let (win_lo, win_hi) = (lo.add_scalar(-margin), hi.add_scalar(margin));
+        let l = pbox.length();
+        let range = pbox.shift_range(hi.x.max(hi.y) - lo.x.min(lo.y) + margin);
+        self.points.clear();
+        self.points.extend_from_slice(centers);
+        self.ghosts.clear();
+        for (k, &c) in centers.iter().enumerate() {
+            if !finite(&c) {
                 continue;
             }
-            let (cx, cy) = ((ci % nx) as isize, (ci / nx) as isize);
-            let first = self.pairs.len();
-            for dy in -1..=1isize {
-                let y = cy + dy;
-                if y < 0 || y >= ny as isize {
-                    continue;
+            let mut s_lo = [0i32; 2];
+            let mut s_hi = [0i32; 2];
+            for a in 0..2 {
+                if pbox.periodic[a] {
+                    let clamp = |v: f64| v.clamp(-(range[a] as f64), range[a] as f64) as i32;
+                    s_lo[a] = clamp(((win_lo[a] - c[a]) / l[a]).ceil() - 1.0);
+                    s_hi[a] = clamp(((win_hi[a] - c[a]) / l[a]).floor() + 1.0);
                 }
-                for dx in -1..=1isize {
-                    let x = cx + dx;
-                    if x < 0 || x >= nx as isize {
+            }
+            for sy in s_lo[1]..=s_hi[1] {
+                for sx in s_lo[0]..=s_hi[0] {
+                    if (sx, sy) == (0, 0) {
                         continue;
                     }
-                    let c = y as usize * nx + x as usize;
-                    for &j in
-                        &self.order[self.cell_start[c] as usize..self.cell_start[c + 1] as usize]
-                    {
-                        let j = j as usize;
-                        if j <= i {
-                            continue;
-                        }
-                        // A relative hair of slack: the pair routine applies the exact rule.
-                        let lim = (reach[i] + reach[j] + limit_base) * (1.0 + 1e-12);
-                        if within(centers[i] - centers[j], lim) {
-                            self.pairs.push((i as u32, j as u32));
-                        }
+                    let p = pbox.image_of(c, [sx, sy]);
+                    let inside = (0..2).all(|a| p[a] >= win_lo[a] && p[a] <= win_hi[a]);
+                    if inside {
+                        self.ghosts.push((k as u32, [sx, sy]));
+                        self.points.push(p);
                     }
                 }
             }
-            self.pairs[first..].sort_unstable();
+        }
+        let points = std::mem::take(&mut self.points);
+        let grid = self.grid(&points, max_reach, extra);
+        let limit_base = extra + self.skin;
+        let mut row: Vec<(u32, [i32; 2])> = Vec::new();
+        for i in 0..n {
+            if !finite(&centers[i]) {
+                continue;
+            }
+            row.clear();
+            let (order, cell_start, cell_of) = (&self.order, &self.cell_start, &self.cell_of);
+            let ghosts = &self.ghosts;
+            grid.neighbours(cell_of[i] as usize, cell_start, order, |p| {
+                let p = p as usize;
+                let (k, s) = if p < n {
+                    if p <= i {
+                        return;
+                    }
+                    (p, [0, 0])
+                } else {
+                    let (k, s) = ghosts[p - n];
+                    if !lists_image_pair(i, k as usize, s) {
+                        return;
+                    }
+                    (k as usize, s)
+                };
+                let lim = (reach[i] + reach[k] + limit_base) * (1.0 + 1e-12);
+                if within(centers[i] - points[p], lim) {
+                    row.push((k as u32, s));
+                }
+            });
+            row.sort_unstable();
+            for &(k, s) in &row {
+                self.pairs.push((i as u32, k));
+                self.shifts.push(s);
+            }
+        }
+        self.points = points;
+    }
+}
+
+/// A cell grid built by [`VerletList::grid`].
+#[derive(Debug, Clone, Copy)]
+struct Grid {
+    nx: usize,
+    ny: usize,
+    ncell: usize,
+}
+
+impl Grid {
+    /// Calls `visit` with every point in the 3 × 3 cells around cell `ci` (none for the
+    /// extra cell of non-finite points).
+    #[inline]
+    fn neighbours(&self, ci: usize, cell_start: &[u32], order: &[u32], mut visit: impl FnMut(u32)) {
+        if ci == self.ncell {
+            return;
+        }
+        let (cx, cy) = ((ci % self.nx) as isize, (ci / self.nx) as isize);
+        for dy in -1..=1isize {
+            let y = cy + dy;
+            if y < 0 || y >= self.ny as isize {
+                continue;
+            }
+            for dx in -1..=1isize {
+                let x = cx + dx;
+                if x < 0 || x >= self.nx as isize {
+                    continue;
+                }
+                let c = y as usize * self.nx + x as usize;
+                for &p in &order[cell_start[c] as usize..cell_start[c + 1] as usize] {
+                    visit(p);
+                }
+            }
         }
     }
 }

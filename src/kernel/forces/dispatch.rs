@@ -9,6 +9,7 @@ use crate::kernel::develop::{self, Corrections, DevelopScratch, PairWork};
 use crate::kernel::history::{HistoryStore, Spring, SpringInput};
 use crate::kernel::lammps2025::{self, PairBody, PairResult, PairScratch};
 use crate::kernel::params::{CoeffTable, FrictionHistory, Model, PairStyle};
+use crate::kernel::periodic::PeriodicBox;
 
 /// What one pair evaluation contributes (the work tallies only for the laws that keep them).
 #[derive(Debug, Clone, Copy, Default)]
@@ -28,6 +29,8 @@ pub(super) struct Chunk {
     pub(super) develop: DevelopScratch,
     pub(super) contacts: Vec<ContactRecord>,
     pub(super) springs: Vec<Spring>,
+    /// The vertices of an image body (periodic boxes).
+    pub(super) image_verts: Vec<Vector2<f64>>,
 }
 
 /// Read-only view of everything a pair evaluation needs.
@@ -51,6 +54,9 @@ pub(super) struct PairContext<'a> {
     pub(super) body_of: &'a [u32],
     /// Stable id of each body, by body index (empty: id = body index).
     pub(super) ids: &'a [u64],
+    /// The periodic box and the shift of each pair's second body (empty in open space).
+    pub(super) pbox: Option<&'a PeriodicBox>,
+    pub(super) shifts: &'a [[i32; 2]],
     pub(super) twists: &'a [Twist],
 }
 
@@ -61,24 +67,51 @@ pub(super) struct PairContext<'a> {
 #[inline]
 pub(super) fn evaluate_one(
     ctx: &PairContext,
+    pair: usize,
     a: usize,
     b: usize,
     chunk: &mut Chunk,
     o: &mut PairOut,
 ) -> bool {
     let body = |s: usize| ctx.body_of.get(s).map_or(s, |&k| k as usize);
-    let swapped = body(a) > body(b);
+    // An image pair (periodic box) has the roles LAMMPS gives it, listed; a direct pair has
+    // i = the lower body index.
+    let shift = ctx.shifts.get(pair).copied().unwrap_or([0, 0]);
+    let image = shift != [0, 0];
+    let swapped = !image && body(a) > body(b);
     let (i, j) = if swapped { (b, a) } else { (a, b) };
     let (tag_i, tag_j) = (body(i), body(j));
     {
+        let center_j = match (image, ctx.pbox) {
+            (true, Some(pbox)) => pbox.image_of(ctx.centers[j], shift),
+            _ => ctx.centers[j],
+        };
         // The laws' own test, r > bound_i + bound_j + cutoff, preceded by a squared one with
         // a slack far above rounding, so that far pairs cost no square root.
-        let d2 = (ctx.centers[i] - ctx.centers[j]).norm_squared();
+        let d2 = (ctx.centers[i] - center_j).norm_squared();
         let lim = ctx.bound[i] + ctx.bound[j] + ctx.style.cutoff;
         if d2 > lim * lim * (1.0 + 1e-9) {
             return false;
         }
-        let (bi, bj) = (ctx.pair_body(i, tag_i), ctx.pair_body(j, tag_j));
+        let bi = ctx.pair_body(i, tag_i);
+        let mut bj = ctx.pair_body(j, tag_j);
+        if image {
+            // The image's vertices: its centre plus the body's displacements.
+            let offset = center_j - ctx.centers[j];
+            chunk.image_verts.clear();
+            chunk
+                .image_verts
+                .extend(bj.verts.iter().map(|v| v + offset));
+            bj.center = center_j;
+        }
+        let bj = if image {
+            crate::kernel::pair::PairBody {
+                verts: &chunk.image_verts,
+                ..bj
+            }
+        } else {
+            bj
+        };
         let (ti, tj) = (ctx.body_type[i], ctx.body_type[j]);
         let coeff = ctx.coeffs.get(ti, tj);
         match ctx.model {
@@ -131,11 +164,7 @@ pub(super) fn evaluate_one(
                 o.r = out.result;
                 o.work = out.work;
                 if let Some(xi) = out.spring {
-                    // Stored as seen from the lower id.
-                    chunk.springs.push(Spring {
-                        ids: (id_i.min(id_j), id_i.max(id_j)),
-                        xi: if id_i <= id_j { xi } else { -xi },
-                    });
+                    chunk.springs.push(Spring::new(id_i, id_j, shift, xi));
                 }
             }
         }

@@ -189,6 +189,10 @@ impl ForceField {
     /// Whether to sort the slots by grid cell now (right after a Verlet build).
     pub(super) fn should_reorder(&self) -> bool {
         let n = self.len();
+        if self.neighbors.periodic().is_some() {
+            // Image pairs take their roles from body indices; the input order keeps them.
+            return false;
+        }
         match self.reorder {
             Reorder::Never => false,
             Reorder::Always => n > 1,

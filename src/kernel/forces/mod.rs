@@ -19,6 +19,7 @@ use super::history::HistoryStore;
 use super::lammps2025::PairResult;
 use super::neighbor::VerletList;
 use super::params::{CoeffTable, FrictionHistory, Model, PairStyle};
+use super::periodic::PeriodicBox;
 use dispatch::{evaluate_one, Chunk, PairContext, PairOut};
 use layout::ReorderScratch;
 use parallel::{evaluate_parallel, Incidence, OwnedPart, OwnerSplit, CHUNK, PARTS_PER_THREAD};
@@ -381,6 +382,21 @@ impl ForceField {
         self.ids = ids;
     }
 
+    /// Puts the bodies in a periodic box (`None`: open space). Bodies then interact with the
+    /// images of the others (and their own) across each periodic boundary, with the roles
+    /// LAMMPS gives such pairs; the caller wraps the centres into the box
+    /// ([`PeriodicBox::wrap_step`], as [`crate::kernel::Simulation`] does). The per-body data
+    /// stays in input order (no spatial reordering).
+    pub fn set_periodic(&mut self, pbox: Option<PeriodicBox>) {
+        self.neighbors
+            .set_periodic(pbox.filter(|b| b.any_periodic()));
+    }
+
+    /// The periodic box, if any.
+    pub fn periodic(&self) -> Option<&PeriodicBox> {
+        self.neighbors.periodic()
+    }
+
     /// The stable id of body `k` (its index unless ids were given).
     pub fn id(&self, k: usize) -> u64 {
         self.ids.get(k).map_or(k as u64, |&v| v)
@@ -479,6 +495,8 @@ impl ForceField {
             body_type: &self.body_type,
             body_of: &self.body_of,
             ids: &self.ids,
+            pbox: self.neighbors.periodic(),
+            shifts: self.neighbors.shifts(),
             twists: if permuted {
                 &self.slot_twists[..n]
             } else {
@@ -557,11 +575,11 @@ impl ForceField {
             let mut o = PairOut::default();
             let mut total = f.energy;
             let mut sums = f.sums();
-            for part in pairs.chunks(CHUNK) {
+            for (c, part) in pairs.chunks(CHUNK).enumerate() {
                 let mut energy = 0.0;
-                for &(i, j) in part {
+                for (k, &(i, j)) in part.iter().enumerate() {
                     let (i, j) = (i as usize, j as usize);
-                    if evaluate_one(&ctx, i, j, chunk, &mut o) {
+                    if evaluate_one(&ctx, c * CHUNK + k, i, j, chunk, &mut o) {
                         sums.add(i, true, &o);
                         sums.add(j, false, &o);
                         energy += o.r.energy;

@@ -355,7 +355,8 @@ impl OwnedPart<'_> {
             chunk.energy = 0.0;
             for (k, &(a, b)) in pairs.iter().enumerate() {
                 let (a, b) = (a as usize, b as usize);
-                let ok = evaluate_one(ctx, a, b, chunk, &mut o);
+                let pair = split.pair_start[self.first] + c * CHUNK + k;
+                let ok = evaluate_one(ctx, pair, a, b, chunk, &mut o);
                 if ok {
                     chunk.energy += o.r.energy;
                 } else {
@@ -405,7 +406,8 @@ pub(super) fn evaluate_parallel(
     work: &mut [PairWork],
     chunks: &mut [Chunk],
 ) {
-    let run = |pairs: &[(u32, u32)],
+    let run = |c: usize,
+               pairs: &[(u32, u32)],
                results: &mut [PairResult],
                work: &mut [PairWork],
                chunk: &mut Chunk| {
@@ -414,7 +416,7 @@ pub(super) fn evaluate_parallel(
         chunk.energy = 0.0;
         let mut o = PairOut::default();
         for (k, &(i, j)) in pairs.iter().enumerate() {
-            if evaluate_one(ctx, i as usize, j as usize, chunk, &mut o) {
+            if evaluate_one(ctx, c * CHUNK + k, i as usize, j as usize, chunk, &mut o) {
                 chunk.energy += o.r.energy;
             } else {
                 o = PairOut::default();
@@ -433,18 +435,20 @@ pub(super) fn evaluate_parallel(
                 .par_chunks_mut(CHUNK)
                 .zip(pairs.par_chunks(CHUNK))
                 .zip(chunks.par_iter_mut());
-            // Work slices only exist for the corrected law.
+            // Work slices only exist for the laws with work tallies.
             if work.is_empty() {
-                base.for_each(|((r, p), chunk)| run(p, r, &mut [], chunk));
+                base.enumerate()
+                    .for_each(|(c, ((r, p), chunk))| run(c, p, r, &mut [], chunk));
             } else {
                 base.zip(work.par_chunks_mut(CHUNK))
-                    .for_each(|(((r, p), chunk), w)| run(p, r, w, chunk));
+                    .enumerate()
+                    .for_each(|(c, (((r, p), chunk), w))| run(c, p, r, w, chunk));
             }
         });
         return;
     }
     let _ = pool;
-    for (((r, p), chunk), w) in results
+    for (c, (((r, p), chunk), w)) in results
         .chunks_mut(CHUNK)
         .zip(pairs.chunks(CHUNK))
         .zip(chunks.iter_mut())
@@ -452,7 +456,8 @@ pub(super) fn evaluate_parallel(
             work.chunks_mut(CHUNK)
                 .chain(std::iter::repeat_with(|| &mut [][..])),
         )
+        .enumerate()
     {
-        run(p, r, w, chunk);
+        run(c, p, r, w, chunk);
     }
 }

@@ -27,6 +27,8 @@ pub(super) struct Entry {
     pub(super) handle: DemHandle,
     /// Stable id of the grain (kept while it is registered): the key of its friction springs.
     pub(super) id: u64,
+    /// Periods the grain was wrapped by in a periodic box.
+    pub(super) image: [i32; 2],
     pub(super) body: Body,
     /// Registration angle: the reference layout of the kernel vertices.
     pub(super) theta0: f64,
@@ -287,6 +289,7 @@ impl DemStage {
         self.entries.push(Entry {
             handle: DemHandle { body, collider },
             id,
+            image: [0, 0],
             body: Body {
                 fixed: !dynamic,
                 ..kb

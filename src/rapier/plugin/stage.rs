@@ -17,7 +17,7 @@ use super::rapier::pipeline::{
 };
 
 use crate::kernel::{
-    HistoryStore,
+    HistoryStore, PeriodicBox,
     Body, BodyState, CoeffTable, ForceField, FrictionHistory, Model, PairCoeff,
     PairStyle, Pose, Twist, WorkTally,
 };
@@ -51,6 +51,8 @@ pub struct DemStage {
     pub(super) kept_springs: HistoryStore,
     /// Id of the next registered grain.
     pub(super) next_id: u64,
+    /// The periodic box, if any.
+    pub(super) periodic: Option<PeriodicBox>,
     pub(super) poses: Vec<Pose>,
     pub(super) twists: Vec<Twist>,
     pub(super) history: Option<FrictionHistory>,
@@ -88,6 +90,85 @@ impl DemStage {
     /// conserved.
     pub fn work(&self) -> (f64, f64) {
         (self.work.w_ja, self.work.w_diss)
+    }
+
+    /// Puts the grains in a periodic box (`None`: open space): DEM pairs across a periodic
+    /// boundary come from the kernel's periodic list (with the roles LAMMPS gives them), and
+    /// after each step a dynamic grain that left the box is teleported back by a period
+    /// (`set_translation`: Rapier updates its broad phase for it, about the cost of a user
+    /// moving a body), its image count kept ([`Self::image`]). Ordinary Rapier colliders do
+    /// not see the images: a collider within reach of a periodic boundary meets grains only on
+    /// its own side ([`Self::periodic_reach_violations`] lists them). The grains already
+    /// registered are wrapped into the box at the next step.
+    pub fn set_periodic_box(&mut self, pbox: Option<PeriodicBox>) {
+        self.periodic = pbox.filter(|b| b.any_periodic());
+        self.invalidate_field();
+    }
+
+    /// The periodic box, if any.
+    pub fn periodic(&self) -> Option<&PeriodicBox> {
+        self.periodic.as_ref()
+    }
+
+    /// The periods grain `k` has been wrapped by since registration (LAMMPS's image flags);
+    /// [0, 0] in open space.
+    pub fn image(&self, k: usize) -> [i32; 2] {
+        self.entries.get(k).map_or([0, 0], |e| e.image)
+    }
+
+    /// Sets the image counts of the grains (registration order; for a world built from a
+    /// scene whose centres were wrapped into the box first).
+    pub fn set_images(&mut self, images: &[[i32; 2]]) {
+        for (e, &im) in self.entries.iter_mut().zip(images) {
+            e.image = im;
+        }
+    }
+
+    /// The ordinary (non-DEM) colliders whose bounding box comes within the grains' reach
+    /// (the largest grain's bounding radius + the cutoff) of a periodic boundary: grains across
+    /// that boundary do not see them. Empty without a periodic box.
+    pub fn periodic_reach_violations(
+        &self,
+        colliders: &ColliderSet,
+    ) -> Vec<ColliderHandle> {
+        let Some(pbox) = self.periodic else {
+            return Vec::new();
+        };
+        let reach = self
+            .entries
+            .iter()
+            .map(|e| e.body.shape.bounding_radius())
+            .fold(0.0, f64::max)
+            + self.style.cutoff;
+        colliders
+            .iter()
+            .filter(|(h, _)| self.lookup.get(*h).is_none())
+            .filter(|(_, c)| {
+                let aabb = c.compute_aabb();
+                let (lo, hi) = (vec64(aabb.mins), vec64(aabb.maxs));
+                (0..2).any(|a| {
+                    pbox.periodic[a]
+                        && (lo[a] < pbox.lo[a] + reach || hi[a] > pbox.hi[a] - reach)
+                })
+            })
+            .map(|(h, _)| h)
+            .collect()
+    }
+
+    /// Teleports every dynamic grain that left the periodic box back into it by a period.
+    fn wrap_grains(&mut self, pbox: &PeriodicBox, bodies: &mut RigidBodySet) {
+        for e in &mut self.entries {
+            if !e.dynamic {
+                continue;
+            }
+            let Some(rb) = bodies.get_mut(e.handle.body) else {
+                continue;
+            };
+            let mut x = vec64(rb.translation());
+            if pbox.wrap_step(&mut x, &mut e.image) {
+                rb.set_translation(vec_real(x), false);
+            }
+        }
     }
 
     /// Whether the force field exists (it is built at the first evaluation after a change).
@@ -141,6 +222,7 @@ impl DemStage {
             field: None,
             kept_springs: HistoryStore::default(),
             next_id: 0,
+            periodic: None,
             poses: Vec::new(),
             twists: Vec::new(),
             history: None,
@@ -289,6 +371,7 @@ impl DemStage {
         field.set_history(self.history.clone())?;
         field.set_threads(self.settings.threads);
         field.set_ids(self.entries.iter().map(|e| e.id).collect());
+        field.set_periodic(self.periodic);
         *field.springs_mut() = std::mem::take(&mut self.kept_springs);
         self.field = Some(field);
         self.fresh = false;
@@ -479,6 +562,9 @@ impl DemStage {
             let z = Rotation::from_cos_sin_unchecked(real(c0 * c - s0 * s), real(s0 * c + c0 * s));
             e.written = (z.re, z.im);
             rb.set_rotation(z, false);
+        }
+        if let Some(pbox) = self.periodic {
+            self.wrap_grains(&pbox, bodies);
         }
         self.steps += 1;
         self.fresh = false;
