@@ -200,6 +200,9 @@ impl Simulation {
             for (p, im) in sim.poses.iter_mut().zip(&mut sim.image) {
                 p.center = pbox.wrap_initial(p.center, im);
             }
+            for k in 0..n {
+                sim.field.set_image(k, sim.image[k]);
+            }
         }
         sim.field.history_dt = 0.0;
         sim.forces_and_loads(None);
@@ -530,14 +533,15 @@ impl Simulation {
         let Some(pbox) = self.field.periodic().copied() else {
             return;
         };
-        for ((p, im), b) in self
+        for (k, ((p, im), b)) in self
             .poses
             .iter_mut()
             .zip(&mut self.image)
             .zip(&self.inertia)
+            .enumerate()
         {
-            if !b.fixed {
-                pbox.wrap_step(&mut p.center, im);
+            if !b.fixed && pbox.wrap_step(&mut p.center, im) {
+                self.field.set_image(k, *im);
             }
         }
     }

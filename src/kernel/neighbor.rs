@@ -30,6 +30,7 @@ pub struct VerletList {
     /// Periodic scratch: bodies and image points, and each image's body and shift.
     points: Vec<Vector2<f64>>,
     ghosts: Vec<(u32, [i32; 2])>,
+    row: Vec<(u32, [i32; 2])>,
 }
 
 impl VerletList {
@@ -321,7 +322,7 @@ impl VerletList {
         let points = std::mem::take(&mut self.points);
         let grid = self.grid(&points, max_reach, extra);
         let limit_base = extra + self.skin;
-        let mut row: Vec<(u32, [i32; 2])> = Vec::new();
+        let mut row = std::mem::take(&mut self.row);
         for i in 0..n {
             if !finite(&centers[i]) {
                 continue;
@@ -355,6 +356,7 @@ impl VerletList {
             }
         }
         self.points = points;
+        self.row = row;
     }
 }
 
@@ -409,6 +411,70 @@ fn within(d: Vector2<f64>, lim: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn periodic_list_matches_brute_force_images() {
+        // Bodies in small boxes (images of images, self-images), p p and p f.
+        let mut seed = 17u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (case, periodic) in [[true, true], [true, false], [false, true]]
+            .iter()
+            .cycle()
+            .take(30)
+            .enumerate()
+        {
+            let side = 1.5 + 4.0 * rnd();
+            let pbox =
+                PeriodicBox::new(Vector2::zeros(), Vector2::new(side, side * 0.8), *periodic)
+                    .unwrap();
+            let n = 1 + case % 7;
+            let centers: Vec<Vector2<f64>> = (0..n)
+                .map(|_| Vector2::new(side * rnd(), side * 0.8 * rnd()))
+                .collect();
+            let reach: Vec<f64> = (0..n).map(|_| 0.2 + 0.8 * rnd()).collect();
+            let mut list = VerletList::new(0.3);
+            list.set_periodic(Some(pbox));
+            list.build(&centers, &reach, 0.1);
+            let mut ours: Vec<(u32, u32, [i32; 2])> = list
+                .pairs()
+                .iter()
+                .zip(list.shifts())
+                .map(|(&(i, j), &s)| (i, j, s))
+                .collect();
+            let mut brute = vec![];
+            let r = 8;
+            for i in 0..n {
+                for k in 0..n {
+                    for sy in -r..=r {
+                        for sx in -r..=r {
+                            let s = [sx * periodic[0] as i32, sy * periodic[1] as i32];
+                            if s != [sx, sy] {
+                                continue;
+                            }
+                            let keep = if s == [0, 0] {
+                                k > i
+                            } else {
+                                lists_image_pair(i, k, s)
+                            };
+                            let d = centers[i] - pbox.image_of(centers[k], s);
+                            let lim = (reach[i] + reach[k] + 0.1 + 0.3) * (1.0 + 1e-12);
+                            if keep && d.norm() <= lim {
+                                brute.push((i as u32, k as u32, s));
+                            }
+                        }
+                    }
+                }
+            }
+            ours.sort_unstable();
+            brute.sort_unstable();
+            assert_eq!(ours, brute, "case {case}: box {side}, {n} bodies");
+        }
+    }
 
     #[test]
     fn matches_brute_force() {

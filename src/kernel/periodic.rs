@@ -110,8 +110,8 @@ impl PeriodicBox {
     }
 
     /// One step of LAMMPS's `pbc()` (a body moves less than a period per step): x < lo gets
-    /// + L, then x ≥ hi gets − L and x = max(x, lo), with the image counts. Returns whether
-    /// the body was moved.
+    /// L added, then x ≥ hi gets L taken away and x = max(x, lo), with the image counts.
+    /// Returns whether the body was moved.
     #[inline]
     pub fn wrap_step(&self, x: &mut Vector2<f64>, image: &mut [i32; 2]) -> bool {
         let mut moved = false;

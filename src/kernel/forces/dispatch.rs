@@ -54,6 +54,8 @@ pub(super) struct PairContext<'a> {
     pub(super) body_of: &'a [u32],
     /// Stable id of each body, by body index (empty: id = body index).
     pub(super) ids: &'a [u64],
+    /// Image counts by body index (empty: none).
+    pub(super) images: &'a [[i32; 2]],
     /// The periodic box and the shift of each pair's second body (empty in open space).
     pub(super) pbox: Option<&'a PeriodicBox>,
     pub(super) shifts: &'a [[i32; 2]],
@@ -138,6 +140,10 @@ pub(super) fn evaluate_one(
                 };
                 let id = |k: usize| ctx.ids.get(k).map_or(k as u64, |&v| v);
                 let (id_i, id_j) = (id(tag_i), id(tag_j));
+                // The spring's key: the shift between the unwrapped bodies (a wrap keeps it).
+                let image = |k: usize| ctx.images.get(k).copied().unwrap_or([0, 0]);
+                let (im_i, im_j) = (image(tag_i), image(tag_j));
+                let key_shift = [shift[0] + im_i[0] - im_j[0], shift[1] + im_i[1] - im_j[1]];
                 let spring = ctx.history.map(|h| SpringInput {
                     xi: ctx
                         .springs
@@ -164,7 +170,7 @@ pub(super) fn evaluate_one(
                 o.r = out.result;
                 o.work = out.work;
                 if let Some(xi) = out.spring {
-                    chunk.springs.push(Spring::new(id_i, id_j, shift, xi));
+                    chunk.springs.push(Spring::new(id_i, id_j, key_shift, xi));
                 }
             }
         }

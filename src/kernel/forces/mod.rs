@@ -83,6 +83,10 @@ pub struct ForceField {
     springs: HistoryStore,
     /// Stable id of each body by body index (empty: id = index): the friction springs' keys.
     ids: Vec<u64>,
+    /// In a periodic box, the periods each body has been wrapped by (by body index; empty:
+    /// none): the springs of pairs through the boundary are keyed by the shift between the
+    /// unwrapped bodies, so a wrap keeps them.
+    images: Vec<[i32; 2]>,
     incidence: Incidence,
     owner: OwnerSplit,
     results: Vec<PairResult>,
@@ -196,6 +200,7 @@ impl ForceField {
             reorder_scratch: ReorderScratch::default(),
             springs: HistoryStore::default(),
             ids: Vec::new(),
+            images: Vec::new(),
             rounded: Vec::with_capacity(bodies.len()),
             enclosing: Vec::with_capacity(bodies.len()),
             bound: Vec::with_capacity(bodies.len()),
@@ -314,6 +319,7 @@ impl ForceField {
             + self.neighbors.memory_bytes()
             + self.springs.memory_bytes()
             + h(&self.ids)
+            + h(&self.images)
             + self.owner.heap_bytes()
             + h(&self.incidence.start)
             + h(&self.incidence.entries)
@@ -395,6 +401,16 @@ impl ForceField {
     /// The periodic box, if any.
     pub fn periodic(&self) -> Option<&PeriodicBox> {
         self.neighbors.periodic()
+    }
+
+    /// Tells the field that body `k` has been wrapped by `image` periods in all (the
+    /// integrator's image count): a pair's spring is keyed by the shift between the unwrapped
+    /// bodies, which a wrap does not change.
+    pub fn set_image(&mut self, k: usize, image: [i32; 2]) {
+        if self.images.len() <= k {
+            self.images.resize(self.len().max(k + 1), [0, 0]);
+        }
+        self.images[k] = image;
     }
 
     /// The stable id of body `k` (its index unless ids were given).
@@ -495,6 +511,7 @@ impl ForceField {
             body_type: &self.body_type,
             body_of: &self.body_of,
             ids: &self.ids,
+            images: &self.images,
             pbox: self.neighbors.periodic(),
             shifts: self.neighbors.shifts(),
             twists: if permuted {

@@ -157,7 +157,7 @@ impl DemStage {
 
     /// Teleports every dynamic grain that left the periodic box back into it by a period.
     fn wrap_grains(&mut self, pbox: &PeriodicBox, bodies: &mut RigidBodySet) {
-        for e in &mut self.entries {
+        for (k, e) in self.entries.iter_mut().enumerate() {
             if !e.dynamic {
                 continue;
             }
@@ -167,6 +167,9 @@ impl DemStage {
             let mut x = vec64(rb.translation());
             if pbox.wrap_step(&mut x, &mut e.image) {
                 rb.set_translation(vec_real(x), false);
+                if let Some(f) = self.field.as_mut() {
+                    f.set_image(k, e.image);
+                }
             }
         }
     }
@@ -372,6 +375,11 @@ impl DemStage {
         field.set_threads(self.settings.threads);
         field.set_ids(self.entries.iter().map(|e| e.id).collect());
         field.set_periodic(self.periodic);
+        for (k, e) in self.entries.iter().enumerate() {
+            if e.image != [0, 0] {
+                field.set_image(k, e.image);
+            }
+        }
         *field.springs_mut() = std::mem::take(&mut self.kept_springs);
         self.field = Some(field);
         self.fresh = false;
