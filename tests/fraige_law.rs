@@ -1,5 +1,8 @@
-//! The corrected Fraige law: exact balance laws on random scenes and closed-form two-body
-//! cases (restitution, contact time, cohesive rest overlap, incline, rolling, energy audit).
+//! The corrected Fraige law (`Model::Fraige`): exact balance laws on random scenes, closed-form
+//! two-body cases derived from the law's rules (restitution and contact time, the damping zone,
+//! cohesive rest overlap, cohesive capture, incline with and without history, rolling) and the
+//! energy audits. `cargo test --release --test fraige_law -- --nocapture` prints every
+//! measured value next to its closed form; the tolerances are about 100× the measured errors.
 
 mod common;
 
@@ -32,6 +35,11 @@ fn field(bodies: &[Body], states: &[BodyState], st: PairStyle, k_n: f64, k_na: f
         &thetas,
         0.1,
     )
+}
+
+/// |a/b − 1|.
+fn rel(a: f64, b: f64) -> f64 {
+    (a / b - 1.0).abs()
 }
 
 #[test]
@@ -106,122 +114,265 @@ fn finite_forces_for_any_overlap() {
     assert!(f.torque.iter().all(|t| t.is_finite()));
 }
 
+/// Restitution and contact time within 1 % (measured: 1.5e-5 to 1.3e-3 for e, 1e-5 to 2.7e-4
+/// for t_c; both errors are first order in dt: the damping uses the half-step velocity and
+/// switches on and off within a step).
+fn check_impact(r: &validation::Impact) {
+    let (de, dt) = (
+        rel(r.restitution, r.restitution_closed_form),
+        rel(r.contact_time, r.contact_time_closed_form),
+    );
+    eprintln!(
+        "{} c_n {} r_c {}: e {:.5} (closed form {:.5}, rel. error {de:.2e}), t_c {:.6} ({:.6}, \
+         {dt:.2e}), max |ω| {:.1e}",
+        r.case,
+        r.c_n,
+        r.cutoff,
+        r.restitution,
+        r.restitution_closed_form,
+        r.contact_time,
+        r.contact_time_closed_form,
+        r.max_omega
+    );
+    assert!(de <= 1e-2, "restitution {r:?}");
+    assert!(dt <= 1e-2, "contact time {r:?}");
+}
+
 #[test]
 fn disk_disk_restitution_and_contact_time_match_the_damped_oscillator() {
+    // One contact: k_n, c_n, m* = ½; no cutoff, so no damping before the surfaces touch.
     for c_n in [2.0, 10.0, 30.0] {
-        let r = validation::disk_impact(c_n);
-        eprintln!("{r:?}");
-        assert!(
-            (r.restitution - r.restitution_closed_form).abs() <= 0.01 * r.restitution_closed_form
-        );
-        assert!(
-            (r.contact_time - r.contact_time_closed_form).abs()
-                <= 0.01 * r.contact_time_closed_form
-        );
+        check_impact(&validation::disk_impact(c_n, 0.0, 1e-5));
     }
 }
 
 #[test]
-fn face_on_square_impact_uses_two_contacts() {
-    // Two contacts carry the force: stiffness 2·k_n and damping 2·c_n.
-    let r = validation::square_impact(10.0);
-    eprintln!("{r:?}");
-    assert!((r.restitution - r.restitution_closed_form).abs() <= 0.01 * r.restitution_closed_form);
-    assert!(
-        (r.contact_time - r.contact_time_closed_form).abs() <= 0.01 * r.contact_time_closed_form
-    );
-}
-
-#[test]
-fn cohesive_pair_rests_at_the_predicted_overlap() {
-    let r = validation::cohesive_rest();
+fn disk_disk_damping_acts_from_r_eps_rmin_before_touching() {
+    // With a cutoff the damping acts for R ≤ EPS·rmin = 5e-4, before the elastic force: each
+    // pass through that zone costs c_n·ε/m* = 0.03 of relative speed.
+    let r = validation::disk_impact(30.0, 0.01, 1e-5);
+    check_impact(&r);
+    let plain = validation::damped_oscillator(1e4, 30.0, 0.5).0;
     eprintln!(
-        "rest separation {:.6e}, closed form {:.6e}",
-        r.separation, r.separation_closed_form
+        "  without the zone the oscillator gives {plain:.5}: the zone takes {:.5}",
+        plain - r.restitution
     );
-    assert!(r.separation < 0.0);
-    assert!(
-        (r.separation - r.separation_closed_form).abs() <= 0.01 * r.separation_closed_form.abs()
-    );
+    assert!(plain - r.restitution > 0.04, "the damping zone must show");
 }
 
 #[test]
-fn cohesive_capture_below_escape_speed_and_escape_above() {
-    let (bound, gap) = validation::cohesive_capture(0.9);
-    assert!(bound, "0.9 v_escape must stay bound (gap {gap})");
-    let (bound, gap) = validation::cohesive_capture(1.1);
-    assert!(!bound, "1.1 v_escape must escape (gap {gap})");
+fn face_on_squares_impact_on_two_contacts() {
+    // The touching faces' corners are two vertex–vertex contacts, both applied, each with k_n
+    // and c_n: the oscillator with 2·k_n and 2·c_n; the squares do not turn.
+    for c_n in [2.0, 10.0, 30.0] {
+        let r = validation::square_impact(c_n, 0.0, 1e-5);
+        check_impact(&r);
+        assert!(r.max_omega < 1e-12, "the squares turned: {r:?}");
+    }
+    // With a cutoff both contacts damp from R = EPS·rmin = 5e-5 on: 2·c_n·ε/m* = 0.006 of
+    // relative speed per pass.
+    let r = validation::square_impact(30.0, 0.01, 1e-5);
+    check_impact(&r);
+    let plain = validation::damped_oscillator(2e4, 60.0, 0.5).0;
+    eprintln!(
+        "  without the zone the oscillator gives {plain:.5}: the zone takes {:.5}",
+        plain - r.restitution
+    );
+    assert!(plain - r.restitution > 0.005, "the damping zone must show");
 }
 
 #[test]
-fn block_on_incline_holds_below_friction_angle_with_history() {
+fn cohesive_pairs_rest_at_the_predicted_overlap() {
+    // −k_n·R = j_a·k_na·(r_c − R) at each contact: R = −j_a·k_na·r_c/(k_n − j_a·k_na).
+    // Measured: 1.8e-14 (disks, j_a 1) and 1.5e-13 (face-on squares, j_a 2.5) relative.
+    for squares in [false, true] {
+        let r = validation::cohesive_rest(squares);
+        let err = rel(r.separation, r.separation_closed_form);
+        eprintln!(
+            "{} (j_a {}): rest separation {:.9e}, closed form {:.9e}, rel. error {err:.1e}",
+            r.case, r.j_a, r.separation, r.separation_closed_form
+        );
+        assert!(err <= 2e-11, "{} rests at {}", r.case, r.separation);
+    }
+}
+
+#[test]
+fn cohesive_capture_below_the_escape_speed_and_escape_above() {
+    // Depth ½k_na(r_c/2)² per cohesive-zone interaction (unscaled: j_a only scales contacts),
+    // one for disks, two for face-on squares; v_escape = √(2·depth/m*). Escaping, the pair
+    // keeps √(v0² − v_escape²) (measured within 7e-9 to 1.2e-7).
+    for squares in [false, true] {
+        let b = validation::cohesive_capture(squares, 0.99);
+        eprintln!(
+            "{}: v_escape {:.5}; 0.99 v_escape: bound {}, gap {:.4}",
+            b.case, b.v_escape, b.bound, b.gap
+        );
+        assert!(b.bound, "0.99 v_escape must stay bound: {b:?}");
+        for factor in [1.01, 1.1] {
+            let e = validation::cohesive_capture(squares, factor);
+            let err = rel(e.final_speed, e.final_speed_closed_form);
+            eprintln!(
+                "{}: {factor} v_escape: bound {}, final speed {:.8} (closed form {:.8}, rel. \
+                 error {err:.1e})",
+                e.case, e.bound, e.final_speed, e.final_speed_closed_form
+            );
+            assert!(!e.bound, "{factor} v_escape must escape: {e:?}");
+            assert!(err <= 1e-5, "speed at infinity {e:?}");
+        }
+    }
+}
+
+#[test]
+fn block_on_incline_with_history_holds_without_creeping() {
+    // tan θ = 0.8 μ: the spring holds. After 20,000 steps of settling, the block's
+    // down-slope position stays put to 2.9e-11 over the next 20,000 (body size 1).
     let mu: f64 = 0.5;
-    let r = validation::incline((0.8 * mu).atan(), mu, true, Slider::Square, 40_000);
+    let r = validation::incline(
+        (0.8 * mu).atan(),
+        mu,
+        50.0,
+        true,
+        Slider::Square,
+        40_000,
+        20_000,
+    );
     eprintln!(
-        "history, tan θ = 0.8 mu: a = {:.3e}, v = {:.3e}",
-        r.acceleration, r.speed
+        "history, tan θ = 0.8 μ: displacement after settling {:.2e}, v {:.1e}, a {:.1e}, \
+         {} contacts",
+        r.creep, r.speed, r.acceleration, r.contacts
     );
-    assert!(
-        r.speed.abs() < 1e-3 && r.acceleration.abs() < 1e-2,
-        "block creeps: {r:?}"
+    assert_eq!(r.contacts, 2.0);
+    assert!(r.creep <= 3e-9, "the block creeps: {:e}", r.creep);
+}
+
+#[test]
+fn block_on_incline_with_history_slides_with_its_viscous_terms() {
+    // tan θ = 1.6 μ: the spring is capped at μ·Σf_e = μ·m·g·cos θ and each of the two applied
+    // contacts adds −c_t·v: a = g(sin θ − μ cos θ) − n_c·c_t·v/m (c_t = 1, m = 1).
+    // Measured within 3.5e-5 of g(sin θ − μ cos θ) at four speeds.
+    let mu: f64 = 0.5;
+    let r = validation::incline(
+        (1.6 * mu).atan(),
+        mu,
+        1.0,
+        true,
+        Slider::Square,
+        40_000,
+        10_000,
     );
-    let theta = (1.6 * mu).atan();
-    let r = validation::incline(theta, mu, true, Slider::Square, 40_000);
-    let a_th = validation::G * (theta.sin() - mu * theta.cos());
-    eprintln!(
-        "history, tan θ = 1.6 mu: a = {:.5}, closed form {a_th:.5}",
-        r.acceleration
-    );
-    assert!((r.acceleration - a_th).abs() <= 0.01 * a_th);
+    assert_eq!(r.contacts, 2.0);
+    let a0 = validation::sliding_acceleration(&r, 0.0);
+    let n = r.series.len();
+    for k in [n / 4, n / 2, 3 * n / 4, n - 3] {
+        let (v, a) = validation::acceleration_at(&r, k, 2);
+        let a_th = validation::sliding_acceleration(&r, v);
+        let err = (a - a_th).abs() / a0;
+        eprintln!(
+            "history, tan θ = 1.6 μ: t {:.3}, v {v:.5}: a {a:.6}, closed form {a_th:.6} \
+             (g(sin θ − μ cos θ) = {a0:.5}; error {err:.1e} of it)",
+            r.series[k].0
+        );
+        assert!(
+            err <= 3e-3,
+            "sliding acceleration at v = {v}: {a} vs {a_th}"
+        );
+    }
+    // The viscous terms matter: at the end they take more than half of the Coulomb value.
+    assert!(validation::sliding_acceleration(&r, r.speed) < 0.5 * a0);
 }
 
 #[test]
 fn block_without_history_creeps_at_the_viscous_speed() {
-    // Without history friction is −min(mu|f_e|, c_t|v_t|): at rest nothing holds, and the
-    // block creeps at v = m g sin θ / c_t (c_t = 50), which is reported here.
+    // Without history nothing holds at rest: c_t·v of each of the n_c = 2 contacts plus the
+    // pair's Coulomb term min(μ·Σf_e, c_t·v) = c_t·v balance m·g·sin θ:
+    // v = m·g·sin θ/((n_c + 1)·c_t). Measured within 1.9e-13.
     let mu: f64 = 0.5;
-    let theta = (0.8 * mu).atan();
-    let r = validation::incline(theta, mu, false, Slider::Square, 40_000);
-    let v_creep = validation::G * theta.sin() / 50.0;
+    let r = validation::incline(
+        (0.8 * mu).atan(),
+        mu,
+        50.0,
+        false,
+        Slider::Square,
+        40_000,
+        20_000,
+    );
+    let v = validation::creep_speed(&r);
+    let err = rel(r.speed, v);
     eprintln!(
-        "no history: creep speed {:.5}, viscous prediction {v_creep:.5}",
+        "no history, tan θ = 0.8 μ: creep speed {:.8}, closed form {v:.8} (rel. error {err:.1e})",
         r.speed
     );
-    assert!((r.speed - v_creep).abs() <= 0.02 * v_creep);
+    assert_eq!(r.contacts, 2.0);
+    assert!(err <= 2e-11, "creep speed {} vs {v}", r.speed);
 }
 
 #[test]
 fn disk_rolls_down_an_incline_without_slip() {
+    // a = g·sin θ/(1 + izz/(m·r_c²)) with the contact point's lever r_c = r + R/2 (midway
+    // between the rounded surfaces; R the overlap). Measured within 7.7e-11; with r = ½
+    // instead of r_c the closed form is off by 6.2e-5.
     let theta: f64 = 0.3;
-    let r = validation::incline(theta, 0.8, true, Slider::Disk, 40_000);
-    let a_th = 2.0 / 3.0 * validation::G * theta.sin();
+    let r = validation::incline(theta, 0.8, 50.0, true, Slider::Disk, 40_000, 10_000);
+    let lever = 0.5 + 0.5 * r.separation;
+    let a_th = validation::rolling_acceleration(theta, lever);
+    let a_r = validation::rolling_acceleration(theta, 0.5);
+    let err = rel(r.acceleration, a_th);
+    let slip = (r.speed - r.omega.abs() * lever).abs();
     eprintln!(
-        "rolling disk: a = {:.5}, closed form {a_th:.5}",
+        "rolling disk, θ = {theta}: a = {:.9}, closed form {a_th:.9} (rel. error {err:.1e}); \
+         with r = ½: {a_r:.9} ({:.1e}); slip speed {slip:.1e}",
+        r.acceleration,
+        rel(r.acceleration, a_r)
+    );
+    assert_eq!(r.contacts, 1.0);
+    assert!(
+        err <= 1e-8,
+        "rolling acceleration {} vs {a_th}",
         r.acceleration
     );
-    assert!((r.acceleration - a_th).abs() <= 0.01 * a_th);
+    assert!(slip <= 1e-6 * r.speed, "the disk slips at {slip}");
 }
 
 #[test]
 fn energy_audit_without_damping_conserves_the_work_corrected_energy() {
-    let r = validation::energy_audit_squares(5e-5, 100_000);
-    eprintln!(
-        "squares: drift {:.3e}, amplitude {:.3e}, w_ja {:.3e}",
-        r.drift, r.amplitude, r.work_ja
-    );
-    assert!(r.drift <= 1e-5, "secular drift {:e}", r.drift);
-    // The j_a work must be exercised: it swings by O(1) with each oscillation.
-    let swing = r.series.iter().map(|s| s.3).fold(0.0f64, f64::max);
-    assert!(swing > 0.1, "w_ja never moved: {swing}");
-    // The oscillation of the conserved quantity falls as dt².
-    let half = validation::energy_audit_squares(2.5e-5, 200_000);
+    // KE + PE − w_ja − w_diss over 1e5 steps, no damping: drift ≤ 1e-5 of the largest KE or
+    // PE, and a wander that falls as dt².
+    // Two cohesive squares in contact, j_a = 2.5 (the j_a work swings both ways): smooth.
+    let r = validation::energy_audit_squares(5e-5, 100_000, false);
+    let half = validation::energy_audit_squares(2.5e-5, 200_000, false);
     let ratio = r.amplitude / half.amplitude;
-    eprintln!("amplitude ratio for dt/2: {ratio:.3}");
-    assert!((3.0..5.0).contains(&ratio), "amplitude ratio {ratio}");
-    let d = validation::energy_audit_disks(5e-5, 100_000);
     eprintln!(
-        "disk cluster: drift {:.3e}, amplitude {:.3e}",
-        d.drift, d.amplitude
+        "{}: drift {:.2e}, amplitude {:.2e} (dt/2: {:.2e}, ratio {ratio:.3}), |w_ja| up to {:.3}",
+        r.case, r.drift, r.amplitude, half.amplitude, r.work_ja_swing
+    );
+    assert!(r.drift <= 1e-7, "secular drift {:e}", r.drift);
+    assert!(
+        r.work_ja_swing > 0.1,
+        "w_ja never moved: {}",
+        r.work_ja_swing
+    );
+    assert!((3.9..4.1).contains(&ratio), "amplitude ratio {ratio}");
+    // The same squares bouncing through R = EPS·rmin (cohesion k_na ↔ j_a·k_na, tallied in
+    // w_ja) and R = 0 (the kink of f_e): no jump, an O(dt²) error per crossing.
+    let s = validation::energy_audit_squares(5e-5, 100_000, true);
+    let s2 = validation::energy_audit_squares(2.5e-5, 200_000, true);
+    eprintln!(
+        "{}: drift {:.2e} (dt/2: {:.2e}), amplitude {:.2e} (dt/2: {:.2e}), |w_ja| up to {:.3}",
+        s.case, s.drift, s2.drift, s.amplitude, s2.amplitude, s.work_ja_swing
+    );
+    assert!(s.drift <= 1e-5, "secular drift {:e}", s.drift);
+    assert!(
+        s2.amplitude < 0.5 * s.amplitude,
+        "the wander must fall with dt"
+    );
+    // Cohesive disks whose interactions form and break at the cutoff.
+    let d = validation::energy_audit_disks(5e-5, 100_000);
+    let d2 = validation::energy_audit_disks(2.5e-5, 200_000);
+    let ratio = d.amplitude / d2.amplitude;
+    eprintln!(
+        "{}: drift {:.2e}, amplitude {:.2e} (dt/2: ratio {ratio:.3})",
+        d.case, d.drift, d.amplitude
     );
     assert!(d.drift <= 1e-5, "disk cluster drift {:e}", d.drift);
+    assert!((3.5..5.0).contains(&ratio), "amplitude ratio {ratio}");
 }
