@@ -7,7 +7,7 @@
 #[path = "../tests/common/validation.rs"]
 mod validation;
 use serde_json::json;
-use validation::{Slider, G};
+use validation::{PileConfig, Slider, G};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut impacts: Vec<_> = [1.0, 2.0, 5.0, 10.0, 20.0, 30.0, 50.0, 80.0]
@@ -117,11 +117,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             a.amplitude / b.amplitude
         );
     }
+    let pile = validation::pile_audit(PileConfig::default_pile());
+    print!("{}", validation::pile_report(&pile));
     let out = json!({
         "impacts": impacts, "cohesive_rest": rest, "capture": capture,
         "incline": {"hold": hold, "slide": slide, "creep": creep, "roll": roll, "g": G,
                     "roll_lever": lever},
-        "energy_audit": audits,
+        "energy_audit": audits, "pile": pile,
     });
     std::fs::create_dir_all("docs/validation")?;
     std::fs::write(

@@ -1,7 +1,8 @@
 //! The corrected Fraige law (`Model::Fraige`): exact balance laws on random scenes, closed-form
 //! two-body cases derived from the law's rules (restitution and contact time, the damping zone,
-//! cohesive rest overlap, cohesive capture, incline with and without history, rolling) and the
-//! energy audits. `cargo test --release --test fraige_law -- --nocapture` prints every
+//! cohesive rest overlap, cohesive capture, incline with and without history, rolling), the
+//! energy audits and the audit of a 200-grain pile whose energy jumps are traced to the rules
+//! of the contact model. `cargo test --release --test fraige_law -- --nocapture` prints every
 //! measured value next to its closed form; the tolerances are about 100× the measured errors.
 
 mod common;
@@ -13,7 +14,7 @@ use rapier_dem::kernel::{
 };
 #[path = "common/validation.rs"]
 mod validation;
-use validation::Slider;
+use validation::{PileConfig, Rule, Slider};
 
 fn style(c_n: f64, c_t: f64, mu: f64, cutoff: f64) -> PairStyle {
     PairStyle {
@@ -375,4 +376,45 @@ fn energy_audit_without_damping_conserves_the_work_corrected_energy() {
     );
     assert!(d.drift <= 1e-5, "disk cluster drift {:e}", d.drift);
     assert!((3.5..5.0).contains(&ratio), "amplitude ratio {ratio}");
+}
+
+#[test]
+fn pile_audit_traces_every_energy_jump_to_a_rule_of_the_contact_model() {
+    let p = validation::pile_audit(PileConfig::default_pile());
+    eprintln!("{}", validation::pile_report(&p));
+    let rule = |r: Rule| p.rules.iter().find(|s| s.rule == r).unwrap();
+    // The smooth part (steps without any event) conserves E to 7.8e-7 of the largest KE.
+    assert!(
+        p.smooth_drift.abs() <= 1e-4 * p.scale,
+        "smooth drift {:e}",
+        p.smooth_drift
+    );
+    // The drift is the sum of the jumps the rules predict (measured: to 4.9e-4, 1.1e-4 of it).
+    assert!(
+        (p.drift - p.predicted_total).abs() <= 5e-2,
+        "drift {} vs predicted jumps {}",
+        p.drift,
+        p.predicted_total
+    );
+    // Every jump above the smooth wander is explained by its rules' energy, up to the work
+    // of the force switched on or off within the step, to within 20 % (measured 6.3 %).
+    assert!(
+        p.worst_unexplained <= 0.2,
+        "a jump is not explained: {}",
+        p.worst_unexplained
+    );
+    // The continuous switches make no jumps beyond the O(dt²) kink errors (measured: at most
+    // 1.8e-4, against 0.1 = ½k_na·r_c² for one cohesive interaction switched).
+    for r in [Rule::ContactZone, Rule::Cutoff, Rule::ElasticOnset] {
+        assert!(
+            rule(r).max_jump <= 2e-3,
+            "{:?} jumps by {}",
+            r,
+            rule(r).max_jump
+        );
+    }
+    // The run exercises every rule.
+    for r in Rule::ALL {
+        assert!(rule(r).events > 0, "no event of {r:?}");
+    }
 }
