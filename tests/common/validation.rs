@@ -923,6 +923,21 @@ impl PileConfig {
     }
 }
 
+/// A step whose ΔE exceeds the smooth wander.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Jump {
+    /// The step.
+    pub step: usize,
+    /// Its ΔE.
+    pub de: f64,
+    /// The sum of its events' predicted energy jumps.
+    pub predicted: f64,
+    /// The rule it is traced to (its event with the largest predicted jump).
+    pub rule: Rule,
+    /// That event's pair.
+    pub pair: (usize, usize),
+}
+
 /// Result of the pile audit.
 #[derive(Debug, Clone, Serialize)]
 pub struct PileAudit {
@@ -961,8 +976,8 @@ pub struct PileAudit {
     pub w_diss: f64,
     /// Per rule.
     pub rules: Vec<RuleStats>,
-    /// The 20 largest jumps: (step, ΔE, predicted, lead rule).
-    pub largest: Vec<(usize, f64, f64, Rule)>,
+    /// The 20 largest jumps.
+    pub largest: Vec<Jump>,
     /// Sampled (time, KE, PE, gravity PE, w_ja, w_diss, E − E(0), sum of the predicted jumps
     /// so far).
     pub series: Vec<[f64; 8]>,
@@ -1147,7 +1162,6 @@ pub fn pile_audit(cfg: PileConfig) -> PileAudit {
             omega: 2.0 * (rnd() - 0.5),
         });
     }
-    let rr: Vec<f64> = bodies.iter().map(|b| b.shape.rounded_radius).collect();
     let coeff = PairCoeff {
         k_n: cfg.k_n,
         k_na: cfg.k_na,
@@ -1178,7 +1192,7 @@ pub fn pile_audit(cfg: PileConfig) -> PileAudit {
             s.omega += (rnd() - 0.5) * 4.0 * cfg.kick;
         }
     }
-    let mut sim = simulation(
+    let sim = simulation(
         bodies,
         &states,
         PairStyle {
@@ -1193,6 +1207,15 @@ pub fn pile_audit(cfg: PileConfig) -> PileAudit {
         cfg.dt,
         gravity,
     );
+    traced_audit(sim, cfg, settled_ke)
+}
+
+/// Runs `sim` for `cfg.steps` steps (its law's k_n, k_na and cutoff given in `cfg`, one type
+/// of body), recording the interactions every step and tracing every jump of the conserved
+/// energy to the events of the contact model (see [`pile_audit`]). `settled_ke` is only
+/// reported.
+pub fn traced_audit(mut sim: Simulation, cfg: PileConfig, settled_ke: f64) -> PileAudit {
+    let rr: Vec<f64> = sim.bodies.iter().map(|b| b.shape.rounded_radius).collect();
     sim.field.record_contacts = true;
     // The records start with the first step's evaluation (the initial one had none).
     sim.step();
@@ -1305,7 +1328,13 @@ pub fn pile_audit(cfg: PileConfig) -> PileAudit {
             r.max_jump = r.max_jump.max(de.abs());
             r.mean_jump += de.abs();
             r.net_jump += de;
-            largest.push((step, de, predicted, lead.rule));
+            largest.push(Jump {
+                step,
+                de,
+                predicted,
+                rule: lead.rule,
+                pair: lead.pair,
+            });
         }
     }
     for r in &mut rules {
@@ -1313,7 +1342,7 @@ pub fn pile_audit(cfg: PileConfig) -> PileAudit {
             r.mean_jump /= r.jumps as f64;
         }
     }
-    largest.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+    largest.sort_by(|a, b| b.de.abs().total_cmp(&a.de.abs()));
     largest.truncate(20);
     let drift = sim.conserved_energy() - e0;
     PileAudit {
@@ -1375,6 +1404,17 @@ pub fn pile_report(p: &PileAudit) -> String {
         s += &format!(
             "{:<36} {:>7} {:>7} {:>7} {:>11.3e} {:>11.3e} {:>+11.3e}\n",
             r.name, r.events, r.jumps, r.jumps_up, r.max_jump, r.mean_jump, r.net_jump
+        );
+    }
+    s += "largest jumps:\n";
+    for j in p.largest.iter().take(5) {
+        s += &format!(
+            "  step {:>6}: dE {:+.4e}, predicted {:+.4e}, {} of pair {:?}\n",
+            j.step,
+            j.de,
+            j.predicted,
+            j.rule.name(),
+            j.pair
         );
     }
     s
