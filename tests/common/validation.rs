@@ -962,6 +962,10 @@ pub struct PileAudit {
     /// Largest (|ΔE − predicted| − error bounds − smooth_step)/|ΔE| over the jumps: how much
     /// of any jump its rules' predicted energy leaves unexplained.
     pub worst_unexplained: f64,
+    /// Jumps whose rules' predicted energy leaves more than 20 % unexplained, of `jumps`.
+    pub poorly_explained: usize,
+    /// Steps that move E by more than the smooth wander.
+    pub jumps: usize,
     /// That jump: (step, ΔE, predicted, error bound).
     pub worst_step: (usize, f64, f64, f64),
     /// Steps with at least one event.
@@ -1296,6 +1300,7 @@ pub fn traced_audit(mut sim: Simulation, cfg: PileConfig, settled_ke: f64) -> Pi
     let mut largest = Vec::new();
     let mut max_residual: f64 = 0.0;
     let mut worst_unexplained: f64 = 0.0;
+    let (mut poorly_explained, mut jumps) = (0, 0);
     let mut worst_step = (0, 0.0, 0.0, 0.0);
     let mut predicted_total = 0.0;
     for (k, &(step, de, first)) in event_steps.iter().enumerate() {
@@ -1319,6 +1324,8 @@ pub fn traced_audit(mut sim: Simulation, cfg: PileConfig, settled_ke: f64) -> Pi
         r.net_all += de;
         if de.abs() > smooth_step {
             let unexplained = ((de - predicted).abs() - bound - smooth_step) / de.abs();
+            jumps += 1;
+            poorly_explained += (unexplained > 0.2) as usize;
             if unexplained > worst_unexplained {
                 worst_unexplained = unexplained;
                 worst_step = (step, de, predicted, bound);
@@ -1356,6 +1363,8 @@ pub fn traced_audit(mut sim: Simulation, cfg: PileConfig, settled_ke: f64) -> Pi
         predicted_total,
         max_residual,
         worst_unexplained,
+        poorly_explained,
+        jumps,
         worst_step,
         event_steps: event_steps.len(),
         steps: cfg.steps,
