@@ -1094,6 +1094,38 @@ fn lammps_runs_data_squares_as_rapier_dem() {
     }
     let base = out.join("\n") + "\n";
     assert!(base.contains("fix 1 all nve/body") && !base.contains("npt/body"));
+    // The same in LAMMPS's own periodic box (12 × 12, the squares' reach 6.66 > half the box:
+    // images of images), re-neighbouring (and so wrapping) every step as the kernel does, the
+    // second square drifting through the boundary onto the first's image.
+    let periodic = base
+        .replace("boundary f f p\n", "boundary p p p\n")
+        .replace(
+            "neigh_modify every 1 delay 0 check yes",
+            "neigh_modify every 1 delay 0 check no",
+        )
+        .replace("read_data   data.squares", "read_data data.squares-through");
+    assert!(periodic.contains("boundary p p p") && periodic.contains("check no"));
+    let through = format!(
+        "{}\nVelocities\n\n1 0.3 0 0 0 0 0.2\n2 2.5 0.1 0 0 0 -0.1\n",
+        data.trim_end()
+    );
+    std::fs::write(dir.join("data.squares-through"), through).unwrap();
+    std::fs::write(dir.join("in.squares-periodic"), &periodic).unwrap();
+    against_lammps(
+        &lmp,
+        &dir.join("data.squares-through"),
+        &dir.join("in.squares-periodic"),
+    );
+    let (run, _) = ok(&[
+        "run",
+        &p(&dir.join("data.squares-through")),
+        "--in",
+        &p(&dir.join("in.squares-periodic")),
+    ]);
+    let run: RunOutput = serde_json::from_str(&run).unwrap();
+    let last = run.snapshots.last().unwrap();
+    assert_eq!(last.bodies[1].image, Some([1, 0]), "the second square wrapped once");
+    assert!(run.snapshots.iter().any(|s| s.pe.abs() > 1e-3), "no interaction through the boundary");
     for (data_name, input_name) in [
         ("data.squares", "in.squares-open"),
         ("data.squares-moving", "in.squares-moving"),
@@ -1143,7 +1175,7 @@ fn warnings_name_the_line() {
     warned(
         &data,
         &periodic,
-        "periodic box is ignored",
+        "a non-periodic axis is unbounded",
         &format!("in.x:{}:", line_of(&script, "boundary")),
     );
     let im = import_texts(&data, &periodic, None).unwrap();
