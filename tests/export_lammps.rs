@@ -567,3 +567,60 @@ fn develop_scene_exports_the_history_commands() {
         )
     );
 }
+
+/// A periodic scene (the 2025 periodic fixture's gas of 30 squares drifting through a 36 × 36
+/// `p p` box) exported: `boundary p p p` with the scene's box, re-neighbouring every step; LAMMPS
+/// runs it to rapier-dem's final ke (with the rotation) and pe to 1e-9.
+#[test]
+fn lammps_runs_a_periodic_export_to_the_same_energies() {
+    let Some(lammps) = common::external::lammps() else {
+        return;
+    };
+    let d = temp_dir("lammps-periodic");
+    let mut v: Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            Path::new(REPO).join("tests/fixtures/lammps-2025-periodic/trajectories/traj_gas.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let mut v = v["scene"].take();
+    v["steps"] = json!(400);
+    v["snapshot_every"] = json!(400);
+    let scene = write_scene(&d, "gas.json", &v);
+    let dir = d.join("export");
+    let (data, input) = rust_export(&scene, &dir, None);
+    assert!(
+        input.contains("boundary p p p") && input.contains("check no"),
+        "{input}"
+    );
+    assert!(data.contains("-18.0 18.0 xlo xhi") && data.contains("-18.0 18.0 ylo yhi"));
+    let check = input.replace(
+        "\nrun 400\n",
+        "\ncompute tb all temp/body\nthermo_modify temp tb format float %.17g\nrun 400\n",
+    );
+    std::fs::write(dir.join("in.check"), check).unwrap();
+    let out = run(Command::new(lammps.lmp())
+        .args(["-in", "in.check", "-log", "none", "-nocite"])
+        .current_dir(&dir)
+        .env("LD_LIBRARY_PATH", lammps.ld_library_path()));
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let [step, lke, lpe] = final_thermo(&text(&out.stdout));
+    let ours = run(Command::new(BIN).arg("run").arg(&scene));
+    let snaps: Value = serde_json::from_slice(&ours.stdout).unwrap();
+    let last = snaps["snapshots"].as_array().unwrap().last().unwrap();
+    let (ke, pe) = (last["ke"].as_f64().unwrap(), last["pe"].as_f64().unwrap());
+    let wrapped = last["bodies"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|b| b["image"] != json!([0, 0]))
+        .count();
+    eprintln!("periodic export: LAMMPS vs rapier-dem after 400 steps: ke rel {:e}, pe rel {:e}; {wrapped} bodies wrapped", rel(lke, ke), rel(lpe, pe));
+    assert_eq!(step, 400.0);
+    assert!(wrapped > 0);
+    assert!(
+        rel(lke, ke) < 1e-9 && rel(lpe, pe) < 1e-9,
+        "ke {lke} vs {ke}, pe {lpe} vs {pe}"
+    );
+}

@@ -1124,8 +1124,15 @@ fn lammps_runs_data_squares_as_rapier_dem() {
     ]);
     let run: RunOutput = serde_json::from_str(&run).unwrap();
     let last = run.snapshots.last().unwrap();
-    assert_eq!(last.bodies[1].image, Some([1, 0]), "the second square wrapped once");
-    assert!(run.snapshots.iter().any(|s| s.pe.abs() > 1e-3), "no interaction through the boundary");
+    assert_eq!(
+        last.bodies[1].image,
+        Some([1, 0]),
+        "the second square wrapped once"
+    );
+    assert!(
+        run.snapshots.iter().any(|s| s.pe.abs() > 1e-3),
+        "no interaction through the boundary"
+    );
     for (data_name, input_name) in [
         ("data.squares", "in.squares-open"),
         ("data.squares-moving", "in.squares-moving"),

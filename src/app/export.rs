@@ -312,8 +312,20 @@ pub fn lammps_files(
         ymin = ymin.min(s.center.y);
         ymax = ymax.max(s.center.y);
     }
-    let (xlo, xhi) = (xmin - rmax - box_pad, xmax + rmax + box_pad);
-    let (ylo, yhi) = (ymin - rmax - box_pad, ymax + rmax + box_pad);
+    let (mut xlo, mut xhi) = (xmin - rmax - box_pad, xmax + rmax + box_pad);
+    let (mut ylo, mut yhi) = (ymin - rmax - box_pad, ymax + rmax + box_pad);
+    // A periodic axis takes the scene's box (LAMMPS wraps the centres into it as read_data
+    // does, as rapier-dem does); a non-periodic one stays padded, LAMMPS's f (a body leaving
+    // it would be lost there, rapier-dem keeps it).
+    let periodic = scene.periodic.map_or([false, false], |b| b.periodic);
+    if let Some(b) = scene.periodic {
+        if periodic[0] {
+            (xlo, xhi) = (b.lo.x, b.hi.x);
+        }
+        if periodic[1] {
+            (ylo, yhi) = (b.lo.y, b.hi.y);
+        }
+    }
 
     // ---- data file
     let num = Numbers {
@@ -386,12 +398,22 @@ pub fn lammps_files(
     let mut cmds = vec![
         "units lj".to_string(),
         "dimension 2".into(),
-        "boundary f f p".into(),
+        format!(
+            "boundary {} {} p",
+            if periodic[0] { "p" } else { "f" },
+            if periodic[1] { "p" } else { "f" }
+        ),
         format!("atom_style body rounded/polygon {nmin} {nmax}"),
         "atom_modify map array".into(),
         read_data,
         format!("neighbor {} bin", r(skin)),
-        "neigh_modify delay 0 every 1 check yes".into(),
+        // Periodic: re-neighbour (and wrap) every step, as rapier-dem does (the 2025 law's
+        // roles of pairs through a boundary change when a body is wrapped).
+        if periodic[0] || periodic[1] {
+            "neigh_modify delay 0 every 1 check no".into()
+        } else {
+            "neigh_modify delay 0 every 1 check yes".into()
+        },
         "comm_modify vel yes".into(),
         format!(
             "pair_style body/rounded/polygon {} {} {} {} {}{}",
