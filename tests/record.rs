@@ -9,12 +9,12 @@ use rapier_dem::app::run::{run_kernel, RunOutput};
 use rapier_dem::app::scene::Scene;
 use rapier_dem::kernel::{BodyState, RotationRule};
 use rapier_dem::record::rerun::{
-    read_recording, RecordError, Recorder, RecordingContents, ENTITY_CENTERS,
-    ENTITY_CONTACT_FORCES, ENTITY_DISKS, ENTITY_KE_ROT, ENTITY_KE_TRANS, ENTITY_NUM_CONTACTS,
-    ENTITY_OUTLINES, ENTITY_PE, ENTITY_TOTAL, ENTITY_VELOCITIES, ENTITY_WALLS, ENTITY_WORK_DISS,
-    ENTITY_WORK_JA,
+    read_recording, RecordError, Recorder, RecordingContents, ENTITY_BOX, ENTITY_CENTERS,
+    ENTITY_CONTACT_FORCES, ENTITY_DISKS, ENTITY_DISK_IMAGES, ENTITY_IMAGES, ENTITY_KE_ROT,
+    ENTITY_KE_TRANS, ENTITY_NUM_CONTACTS, ENTITY_OUTLINES, ENTITY_PE, ENTITY_TOTAL,
+    ENTITY_VELOCITIES, ENTITY_WALLS, ENTITY_WORK_DISS, ENTITY_WORK_JA,
 };
-use rapier_dem::record::{Frame, SceneInfo};
+use rapier_dem::record::Frame;
 
 fn tmp(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("record-{}-{name}", std::process::id()))
@@ -353,4 +353,58 @@ fn cli_record_verb() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("bad.json"));
+}
+
+/// A periodic run draws its box and, every frame, the images of the grains that straddle a
+/// boundary: the image outline is the grain's outline shifted by the box length.
+#[test]
+fn periodic_recording_draws_box_and_images() {
+    let sq = |x: f64, y: f64| {
+        serde_json::json!({"center": [x, y], "theta": 0.3,
+            "vertices": [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]],
+            "rounded_radius": 0.1, "mass": 1.0, "velocity": [0.2, 0.0]})
+    };
+    let json = serde_json::json!({
+        "params": {"c_n": 0.5, "c_t": 0.2, "mu": 0.3, "delta_ua": 0.5, "cutoff": 0.1, "k_n": 500.0, "k_na": 5.0},
+        "box": {"lo": [-2.0, -2.0], "hi": [2.0, 2.0], "periodic": [true, true]},
+        // One square across x = 2 (its image at x - 4), one in the middle (no image), one
+        // disk across y = -2 (its image at y + 4).
+        "bodies": [sq(1.7, 0.0), sq(0.0, 0.2),
+            {"center": [-0.3, -1.8], "vertices": [[0.0, 0.0]], "rounded_radius": 0.4, "mass": 0.8}],
+        "steps": 10, "dt": 0.001, "snapshot_every": 10
+    })
+    .to_string();
+    let scene = Scene::from_json(&json, "periodic").expect("valid scene");
+    let spec = scene.run_spec("periodic").unwrap();
+    let out = tmp("periodic.rrd");
+    let run = RecordRun {
+        every: Some(10),
+        progress: false,
+        ..RecordRun::new(&out)
+    };
+    record_scene(&scene, spec, &run).expect("recorded");
+    let back = read_recording(&out).expect("read back");
+    assert!(
+        back.entities.contains(&format!("/{ENTITY_BOX}")),
+        "{:?}",
+        back.entities
+    );
+    for step in [0, 10] {
+        let bodies = &back.strips[&format!("/{ENTITY_OUTLINES}")][&step];
+        let images = &back.strips[&format!("/{ENTITY_IMAGES}")][&step];
+        assert_eq!(images.len(), 1, "step {step}: one straddling square");
+        assert_eq!(bodies[0].len(), images[0].len());
+        for (p, q) in bodies[0].iter().zip(&images[0]) {
+            assert!(
+                (q[0] - (p[0] - 4.0)).abs() <= 4.0 * f32::EPSILON * 4.0,
+                "{p:?} {q:?}"
+            );
+            assert_eq!(q[1], p[1]);
+        }
+        let disk = back.points[&format!("/{ENTITY_DISKS}")][&step][0];
+        let image = &back.points[&format!("/{ENTITY_DISK_IMAGES}")][&step];
+        assert_eq!(image.len(), 1, "step {step}: the disk's image");
+        assert_eq!(image[0][0], disk[0]);
+        assert!((image[0][1] - (disk[1] + 4.0)).abs() <= 4.0 * f32::EPSILON * 4.0);
+    }
 }

@@ -215,6 +215,7 @@ fn engine_available(engine: Engine) -> Result<(), RecordError> {
 /// Scene information of a validated scene, with a Markdown description of its parameters.
 pub fn scene_info(scene: &Scene, dt: f64, title: &str) -> SceneInfo {
     SceneInfo::from_bodies(&scene.bodies, dt, describe_scene(scene, dt, title))
+        .with_periodic(scene.periodic)
 }
 
 /// A Markdown description of a scene's parameters (the text document of a recording).

@@ -16,6 +16,9 @@ pub struct SceneInfo {
     pub dt: f64,
     /// Human-readable description of the parameters (logged once as a text document).
     pub description: String,
+    /// The periodic box, if any: drawn, and the grains that straddle it drawn at their images
+    /// too, so that a periodic run looks continuous.
+    pub periodic: Option<crate::kernel::PeriodicBox>,
 }
 
 /// One snapshot of a run.
@@ -78,6 +81,7 @@ impl SceneInfo {
             fixed: Vec::new(),
             dt,
             description: description.into(),
+            periodic: None,
         };
         for b in bodies {
             info.shapes.push(b.shape.clone());
@@ -85,6 +89,12 @@ impl SceneInfo {
             info.fixed.push(b.fixed);
         }
         info
+    }
+
+    /// The same with a periodic box (builder).
+    pub fn with_periodic(mut self, periodic: Option<crate::kernel::PeriodicBox>) -> Self {
+        self.periodic = periodic;
+        self
     }
 
     /// Number of bodies.

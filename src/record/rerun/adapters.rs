@@ -66,7 +66,7 @@ macro_rules! rapier_adapter {
                         *fixed = bodies.get(h.body).is_none_or(|b| !b.is_dynamic());
                     }
                 }
-                info
+                info.with_periodic(stage.periodic().copied())
             }
         }
 

@@ -35,6 +35,8 @@
 //! | `bodies/velocities` | `Arrows2D` | origins, vectors | every body in input order, vector = velocity × velocity scale |
 //! | `contacts/forces` | `Arrows2D` | origins, vectors, colours | applied interactions: origin = contact point (the middle of the gap between the two rounded surfaces), vector = force on the first body × force scale; colour by regime: repulsive overlap (separation < 0, orange) or cohesive zone (separation ≥ 0, blue) |
 //! | `walls/outlines`, `walls/disks` | `LineStrips2D`, `Points2D` | static | fixed bodies (they never move), grey |
+//! | `walls/box` | `LineStrips2D` | static | the periodic box, if any (dashed grey outline) |
+//! | `bodies/images`, `bodies/disk_images` | `LineStrips2D`, `Points2D` | strips / positions | the images (shifted by ±L on each periodic axis) of the grains whose bounding circle crosses a periodic boundary, so that a periodic run looks continuous; colour by type, translucent |
 //! | `energy/kinetic_translational`, `energy/kinetic_rotational`, `energy/pair`, `energy/total`, `energy/work_ja`, `energy/work_diss` (corrected law; 0 for `lammps-2025`) | `Scalars` | one value | one series each |
 //! | `stats/contacts`, `stats/max_overlap` | `Scalars` | one value | number of applied interactions, largest overlap |
 //! | `scales/velocity`, `scales/force` | `Scalars` | one value | the arrow scales of the frame ([`auto_scale`] unless set) |
@@ -70,6 +72,12 @@ pub const ENTITY_CENTERS: &str = "bodies/centers";
 pub const ENTITY_VELOCITIES: &str = "bodies/velocities";
 /// Entity of the contacts: arrows from the contact points along the force on the first body.
 pub const ENTITY_CONTACT_FORCES: &str = "contacts/forces";
+/// Entity of the images of the grains that straddle a periodic boundary (outlines).
+pub const ENTITY_IMAGES: &str = "bodies/images";
+/// Entity of the images of the disks that straddle a periodic boundary.
+pub const ENTITY_DISK_IMAGES: &str = "bodies/disk_images";
+/// Entity of the periodic box (static).
+pub const ENTITY_BOX: &str = "walls/box";
 /// Entity of the fixed polygons and rods (static).
 pub const ENTITY_WALLS: &str = "walls/outlines";
 /// Entity of the fixed disks (static).

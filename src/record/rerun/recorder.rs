@@ -369,6 +369,27 @@ impl Recorder {
 
     fn log_walls(&self, frame: &Frame) -> Result<(), RecordError> {
         let info = &self.info;
+        if let Some(b) = info.periodic {
+            let (lo, hi) = (b.lo.map(|v| v as f32), b.hi.map(|v| v as f32));
+            let corners = vec![lo.x, lo.y, hi.x, lo.y, hi.x, hi.y, lo.x, hi.y, lo.x, lo.y];
+            self.rec.log_static(
+                ENTITY_BOX,
+                &[
+                    batch(
+                        strips_array(corners, vec![0, 5]),
+                        LineStrips2D::descriptor_strips(),
+                    ),
+                    batch(
+                        UInt32Array::from(vec![0x90_90_90_FF]),
+                        LineStrips2D::descriptor_colors(),
+                    ),
+                    batch(
+                        Float32Array::from(vec![SHARP_RADIUS_UI]),
+                        LineStrips2D::descriptor_radii(),
+                    ),
+                ],
+            )?;
+        }
         let (mut flat, mut offsets, mut radii, mut disks, mut disk_radii) =
             (Vec::new(), vec![0i32], Vec::new(), Vec::new(), Vec::new());
         for (k, s) in frame.bodies.iter().enumerate() {
@@ -422,6 +443,91 @@ impl Recorder {
                 ],
             )?;
         }
+        Ok(())
+    }
+
+    /// The images of the moving grains whose bounding circle crosses a periodic boundary:
+    /// their outlines (or disks) shifted by ±L, logged every frame (possibly empty, so that
+    /// old images do not linger).
+    fn log_images(
+        &self,
+        pbox: &crate::kernel::PeriodicBox,
+        frame: &Frame,
+    ) -> Result<(), RecordError> {
+        let l = pbox.length();
+        let (mut flat, mut offsets, mut colors, mut radii) =
+            (Vec::new(), vec![0i32], Vec::new(), Vec::new());
+        let (mut disks, mut disk_colors, mut disk_radii) = (Vec::new(), Vec::new(), Vec::new());
+        for (k, s) in frame.bodies.iter().enumerate() {
+            if self.info.fixed[k] {
+                continue;
+            }
+            let shape = &self.info.shapes[k];
+            let r = shape.bounding_radius();
+            let mut shifts = [[0i32; 2]; 2];
+            let mut n_axis = [1usize; 2];
+            for a in 0..2 {
+                if !pbox.periodic[a] {
+                    continue;
+                }
+                if s.center[a] - r < pbox.lo[a] {
+                    shifts[a][1] = 1;
+                    n_axis[a] = 2;
+                } else if s.center[a] + r > pbox.hi[a] {
+                    shifts[a][1] = -1;
+                    n_axis[a] = 2;
+                }
+            }
+            for ix in 0..n_axis[0] {
+                for iy in 0..n_axis[1] {
+                    if (ix, iy) == (0, 0) {
+                        continue;
+                    }
+                    let off = nalgebra::Vector2::new(
+                        shifts[0][ix] as f64 * l.x,
+                        shifts[1][iy] as f64 * l.y,
+                    );
+                    let image = crate::kernel::BodyState {
+                        center: s.center + off,
+                        ..*s
+                    };
+                    let color = (type_color(self.info.body_types[k]) & 0xFFFF_FF00) | 0x80;
+                    if shape.is_disk() {
+                        disks.push(image.center.x as f32);
+                        disks.push(image.center.y as f32);
+                        disk_colors.push(color);
+                        disk_radii.push(strip_radius(shape.rounded_radius));
+                    } else {
+                        push_outline(&mut flat, shape, &image);
+                        offsets.push((flat.len() / 2) as i32);
+                        colors.push(color);
+                        radii.push(strip_radius(shape.rounded_radius));
+                    }
+                }
+            }
+        }
+        self.rec.log(
+            ENTITY_IMAGES,
+            &[
+                batch(
+                    strips_array(flat, offsets),
+                    LineStrips2D::descriptor_strips(),
+                ),
+                batch(UInt32Array::from(colors), LineStrips2D::descriptor_colors()),
+                batch(Float32Array::from(radii), LineStrips2D::descriptor_radii()),
+            ],
+        )?;
+        self.rec.log(
+            ENTITY_DISK_IMAGES,
+            &[
+                batch(vec2_array(disks), Points2D::descriptor_positions()),
+                batch(
+                    UInt32Array::from(disk_colors),
+                    Points2D::descriptor_colors(),
+                ),
+                batch(Float32Array::from(disk_radii), Points2D::descriptor_radii()),
+            ],
+        )?;
         Ok(())
     }
 
@@ -559,6 +665,9 @@ impl Recorder {
                 ENTITY_DISKS,
                 &[batch(vec2_array(flat), Points2D::descriptor_positions())],
             )?;
+        }
+        if let Some(pbox) = self.info.periodic {
+            self.log_images(&pbox, frame)?;
         }
         // Contacts: always logged (possibly empty) so that old contacts do not linger.
         if self.options.contacts {
