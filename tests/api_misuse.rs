@@ -829,3 +829,46 @@ mod stage {
         assert_eq!(w.bodies.len(), n);
     }
 }
+
+/// Runs `f` on a thread; fails if it takes longer than `secs` (it takes milliseconds).
+fn quick<T: Send + 'static>(what: &str, secs: u64, f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(f());
+    });
+    rx.recv_timeout(std::time::Duration::from_secs(secs))
+        .unwrap_or_else(|_| panic!("{what} did not return in {secs} s"))
+}
+
+#[test]
+fn size_arguments_cost_what_they_hold() {
+    // A vertex count is not an allocation request: refused above the documented limit.
+    assert_eq!(
+        RoundedPolygon::regular(usize::MAX, 1.0, 0.1),
+        Err(ShapeError::TooManyVertices(usize::MAX))
+    );
+    assert!(RoundedPolygon::regular(RoundedPolygon::MAX_VERTICES + 1, 1.0, 0.1).is_err());
+    // A polygon of 100,000 vertices is checked in O(n log n), not O(n²).
+    let s = quick("regular(100_000)", 10, || {
+        RoundedPolygon::regular(100_000, 1.0, 0.01)
+    });
+    assert!(s.is_ok(), "{:?}", s.err());
+    let mut v = RoundedPolygon::regular(1000, 1.0, 0.0).unwrap().vertices;
+    v[700] = v[300];
+    assert_eq!(
+        RoundedPolygon::new(v, 0.1),
+        Err(ShapeError::RepeatedVertex(300, 700))
+    );
+    // A thread count is not a request for that many threads.
+    quick("set_threads(usize::MAX)", 10, || {
+        let mut ff = field(Model::Lammps2025);
+        ff.set_threads(usize::MAX);
+        assert!(ff.threads() <= ForceField::MAX_THREADS);
+    });
+    // 200,000 explicit type pairs, each sorting before the last, are set in O(k log k).
+    quick("200,000 pair coefficients", 10, || {
+        let entries = (0..200_000u32).map(|k| ((200_000 - k, 200_001 + k), coeff()));
+        let t = CoeffTable::with_entries(usize::MAX, coeff(), entries).unwrap();
+        assert_eq!(t.entries().count(), 200_000);
+    });
+}

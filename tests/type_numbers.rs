@@ -143,3 +143,39 @@ fn stage_pair_coefficients_of_any_type_number() {
         let _ = stage.set_pair_coeff(i, j, c);
     }
 }
+
+#[test]
+fn many_pair_coeff_entries_load_in_proportion() {
+    // A scene with 200,000 pair_coeff entries, each sorting before the previous one:
+    // loaded and run in well under 10 s.
+    let mut s = two_disks(1, 2, None);
+    let entries: Vec<Value> = (0..200_000u64)
+        .map(|k| json!({"types": [200_000 - k, 200_001 + k], "k_n": 70.0, "k_na": 1.5}))
+        .collect();
+    s["pair_coeff"] = json!(entries);
+    let t0 = std::time::Instant::now();
+    let (code, _, err) = cli("many", &s, &["forces"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(t0.elapsed().as_secs() < 10, "{:?}", t0.elapsed());
+}
+
+#[test]
+fn export_refuses_types_lammps_cannot_hold() {
+    let s = two_disks(1, 5000, None);
+    let dir = std::env::temp_dir().join(format!("rapier-dem-types-export-{}", std::process::id()));
+    let path = dir.with_extension("json");
+    std::fs::write(&path, s.to_string()).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_rapier-dem"))
+        .args([
+            "export-lammps",
+            path.to_str().unwrap(),
+            dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_file(&path);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("type 5000") && err.contains("4096"), "{err}");
+    assert!(!dir.exists());
+}
