@@ -376,14 +376,12 @@ impl Scene {
                 })
             }
         };
-        let mut coeffs = CoeffTable::new(max_type as usize, default);
         let mut pair_coeff_entries = Vec::with_capacity(entries.len());
         for (k, e) in entries.iter().enumerate() {
             let c = PairCoeff {
                 k_n: cx.at_least(&format!("pair_coeff[{k}].k_n"), e.k_n, 0.0, true)?,
                 k_na: cx.at_least(&format!("pair_coeff[{k}].k_na"), e.k_na, 0.0, false)?,
             };
-            coeffs.set(e.types[0] as u32, e.types[1] as u32, c);
             pair_coeff_entries.push((e.types[0] as u32, e.types[1] as u32, c));
             if let Some(k_t) = e.k_t {
                 let path = format!("pair_coeff[{k}].k_t");
@@ -398,6 +396,13 @@ impl Scene {
                     .push(((e.types[0] as u32, e.types[1] as u32), k_t));
             }
         }
+        // Checked above; in O(k log k) for k entries.
+        let coeffs = CoeffTable::with_entries(
+            max_type as usize,
+            default,
+            pair_coeff_entries.iter().map(|&(i, j, c)| ((i, j), c)),
+        )
+        .map_err(|e| cx.invalid("pair_coeff", e.to_string()))?;
         Ok(Scene {
             model,
             style,

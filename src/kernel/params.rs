@@ -232,8 +232,37 @@ impl CoeffTable {
         self.try_set(i, j, c).is_ok()
     }
 
-    /// [`Self::set`] that says why it refuses.
-    pub fn try_set(&mut self, i: u32, j: u32, c: PairCoeff) -> Result<(), CoeffError> {
+    /// A table of types `1..=ntypes` with `default` and the given entries, checked, set in
+    /// order (a later entry of the same pair replaces an earlier one), in O(k log k) for k
+    /// entries (a loop of [`Self::set`] costs O(k²) when the entries come in descending order).
+    pub fn with_entries(
+        ntypes: usize,
+        default: PairCoeff,
+        entries: impl IntoIterator<Item = ((u32, u32), PairCoeff)>,
+    ) -> Result<Self, CoeffError> {
+        let mut t = Self::try_new(ntypes, default)?;
+        let mut list = Vec::new();
+        for ((i, j), c) in entries {
+            t.check_entry(i, j, c)?;
+            list.push((pair_key(i, j).2, c));
+        }
+        // Stable: equal keys keep their order, and the last of them wins.
+        list.sort_by_key(|e| e.0);
+        let mut kept: Vec<(u64, PairCoeff)> = Vec::with_capacity(list.len());
+        for e in list {
+            match kept.last_mut() {
+                Some(last) if last.0 == e.0 => *last = e,
+                _ => kept.push(e),
+            }
+        }
+        t.max_explicit = kept.iter().map(|e| e.0 as u32).max().unwrap_or(0);
+        let data = std::sync::Arc::make_mut(&mut t.data);
+        data.entries = kept;
+        t.rebuild_dense();
+        Ok(t)
+    }
+
+    fn check_entry(&self, i: u32, j: u32, c: PairCoeff) -> Result<(), CoeffError> {
         if i == 0 || j == 0 {
             return Err(CoeffError::ZeroType { i, j });
         }
@@ -245,19 +274,17 @@ impl CoeffTable {
             });
         }
         c.validate()
-            .map_err(|source| CoeffError::Value { i, j, source })?;
-        let (_, b, key) = pair_key(i, j);
+            .map_err(|source| CoeffError::Value { i, j, source })
+    }
+
+    /// The dense table over the explicit types, if they are all <= [`DENSE_TYPES`].
+    fn rebuild_dense(&mut self) {
+        let (max, default) = (self.max_explicit, self.default);
         let data = std::sync::Arc::make_mut(&mut self.data);
-        match data.entries.binary_search_by_key(&key, |e| e.0) {
-            Ok(k) => data.entries[k].1 = c,
-            Err(k) => data.entries.insert(k, (key, c)),
-        }
-        self.max_explicit = self.max_explicit.max(b);
-        // The dense table over the explicit types, rebuilt (at most 64² entries).
         data.dense = Vec::new();
-        if self.max_explicit <= DENSE_TYPES {
-            let n = self.max_explicit as usize;
-            let mut dense = vec![self.default; n * n];
+        if max <= DENSE_TYPES {
+            let n = max as usize;
+            let mut dense = vec![default; n * n];
             for &(key, c) in &data.entries {
                 let (a, b) = ((key >> 32) as usize - 1, (key as u32) as usize - 1);
                 dense[a * n + b] = c;
@@ -265,6 +292,20 @@ impl CoeffTable {
             }
             data.dense = dense;
         }
+    }
+
+    /// [`Self::set`] that says why it refuses.
+    pub fn try_set(&mut self, i: u32, j: u32, c: PairCoeff) -> Result<(), CoeffError> {
+        self.check_entry(i, j, c)?;
+        let (_, b, key) = pair_key(i, j);
+        let data = std::sync::Arc::make_mut(&mut self.data);
+        match data.entries.binary_search_by_key(&key, |e| e.0) {
+            Ok(k) => data.entries[k].1 = c,
+            Err(k) => data.entries.insert(k, (key, c)),
+        }
+        self.max_explicit = self.max_explicit.max(b);
+        // At most 64² entries, rebuilt.
+        self.rebuild_dense();
         Ok(())
     }
 

@@ -27,6 +27,9 @@ pub enum ShapeError {
     /// The polygon is not strictly convex (or self-intersects) at a vertex.
     #[error("the polygon is not strictly convex at vertex {0} (non-convex, self-intersecting or collinear)")]
     NotConvex(usize),
+    /// More vertices than [`RoundedPolygon::MAX_VERTICES`].
+    #[error("{0} vertices: at most {max} are allowed", max = RoundedPolygon::MAX_VERTICES)]
+    TooManyVertices(usize),
     /// `enclosing_radius` does not match the vertices (the public field was set by hand).
     #[error("enclosing_radius is {got}, the vertices give {expected}")]
     BadEnclosingRadius {
@@ -53,6 +56,9 @@ pub struct RoundedPolygon {
 }
 
 impl RoundedPolygon {
+    /// Most core vertices a shape may have (2^20; checking a shape costs O(n log n)).
+    pub const MAX_VERTICES: usize = 1 << 20;
+
     /// Builds and validates a rounded polygon from body-frame vertices.
     pub fn new(vertices: Vec<Vector2<f64>>, rounded_radius: f64) -> Result<Self, ShapeError> {
         if !(rounded_radius.is_finite() && rounded_radius >= 0.0) {
@@ -61,17 +67,16 @@ impl RoundedPolygon {
         if vertices.is_empty() {
             return Err(ShapeError::Empty);
         }
+        if vertices.len() > Self::MAX_VERTICES {
+            return Err(ShapeError::TooManyVertices(vertices.len()));
+        }
         for (k, v) in vertices.iter().enumerate() {
             if !(v.x.is_finite() && v.y.is_finite()) {
                 return Err(ShapeError::NonFiniteVertex(k));
             }
         }
-        for a in 0..vertices.len() {
-            for b in a + 1..vertices.len() {
-                if vertices[a] == vertices[b] {
-                    return Err(ShapeError::RepeatedVertex(a, b));
-                }
-            }
+        if let Some((a, b)) = first_repeat(&vertices) {
+            return Err(ShapeError::RepeatedVertex(a, b));
         }
         let n = vertices.len();
         if n == 1 && (vertices[0].x != 0.0 || vertices[0].y != 0.0) {
@@ -135,6 +140,9 @@ impl RoundedPolygon {
 
     /// A regular `n`-gon core with circumradius `circumradius`, one vertex on the +x axis.
     pub fn regular(n: usize, circumradius: f64, rounded_radius: f64) -> Result<Self, ShapeError> {
+        if n > Self::MAX_VERTICES {
+            return Err(ShapeError::TooManyVertices(n));
+        }
         let verts = (0..n)
             .map(|k| {
                 let a = std::f64::consts::TAU * k as f64 / n as f64;
@@ -199,6 +207,36 @@ impl RoundedPolygon {
         let n = self.vertices.len();
         (0..self.num_edges()).map(move |e| (e, (e + 1) % n))
     }
+}
+
+/// The first pair (a, b), a < b, of coinciding vertices in lexicographic order (the pair a
+/// double loop finds first), in O(n log n). The coordinates are finite.
+fn first_repeat(v: &[Vector2<f64>]) -> Option<(usize, usize)> {
+    let mut order: Vec<usize> = (0..v.len()).collect();
+    let key = |k: usize| (v[k].x, v[k].y);
+    // == semantics (−0 equals 0): partial_cmp, total on finite numbers.
+    let cmp = |a: &usize, b: &usize| {
+        key(*a)
+            .partial_cmp(&key(*b))
+            .unwrap_or(std::cmp::Ordering::Equal)
+            .then(a.cmp(b))
+    };
+    order.sort_unstable_by(cmp);
+    let mut best: Option<(usize, usize)> = None;
+    let mut k = 0;
+    while k < order.len() {
+        let mut end = k + 1;
+        while end < order.len() && v[order[end]] == v[order[k]] {
+            end += 1;
+        }
+        if end - k > 1 {
+            // Sorted by index within the group: its first two.
+            let pair = (order[k], order[k + 1]);
+            best = Some(best.map_or(pair, |b| b.min(pair)));
+        }
+        k = end;
+    }
+    best
 }
 
 /// Edge count for a vertex count (0, 1, or n).

@@ -245,14 +245,18 @@ impl ForceField {
         ff
     }
 
-    /// Evaluates pairs on `threads` threads (1 = on the calling thread). Results are bitwise
+    /// Most threads [`Self::set_threads`] starts (larger counts are clamped to it).
+    pub const MAX_THREADS: usize = 256;
+
+    /// Evaluates pairs on `threads` threads (1 = on the calling thread; at most
+    /// [`Self::MAX_THREADS`]). Results are bitwise
     /// identical for every thread count. Scenes under 2,048 bodies always run on the calling
     /// thread (the hand-offs cost more than they save). Without the `parallel` feature this is
     /// a no-op. Each [`Self::compute`] from outside the pool hands the work to it and back,
     /// which costs tens of microseconds where waking a thread is slow (virtual machines):
     /// step many times through [`crate::kernel::Simulation::steps`], which hands over once.
     pub fn set_threads(&mut self, threads: usize) {
-        self.threads = threads.max(1);
+        self.threads = threads.clamp(1, Self::MAX_THREADS);
         #[cfg(feature = "parallel")]
         {
             self.pool = if self.threads > 1 {
