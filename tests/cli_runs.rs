@@ -77,8 +77,9 @@ fn work_tallies_agree_between_kernel_and_rapier_engines() {
     {
         for key in ["w_ja", "w_diss", "pe", "ke"] {
             let (x, y) = (a[key].as_f64().unwrap(), b[key].as_f64().unwrap());
+            // Measured: 4.4e-15 (pe) relative to max(1, |value|).
             assert!(
-                (x - y).abs() <= 1e-9 * x.abs().max(1.0),
+                (x - y).abs() <= 5e-13 * x.abs().max(1.0),
                 "step {}: {key} kernel {x} rapier {y}",
                 a["step"]
             );

@@ -455,8 +455,16 @@ fn lammps_runs_the_export_to_the_same_energies() {
     );
     assert!(rel(lpe, pe) < 1e-7, "pe {lpe} vs rapier-dem {pe}");
 
+    eprintln!(
+        "LAMMPS thermo (8 digits) vs rapier-dem: ke rel {:e}, pe rel {:e} (bound 1e-7: the \
+         printed digits)",
+        rel(lke, ke_trans),
+        rel(lpe, pe)
+    );
+
     // 2. The same run with full-precision output and `ke` including the rotation
-    //    (compute temp/body): rapier-dem's ke and pe to 1e-9.
+    //    (compute temp/body): rapier-dem's ke and pe to about 100× what is measured (ke
+    //    7.6e-16, pe 3.3e-15 relative): a change of k_n by 1e-9 inside the kernel fails it.
     let input = std::fs::read_to_string(dir.join("in.scene")).unwrap();
     assert!(input.ends_with("\nrun 400\n"));
     let check = input.replace(
@@ -466,19 +474,20 @@ fn lammps_runs_the_export_to_the_same_energies() {
     std::fs::write(dir.join("in.check"), check).unwrap();
     let [step, lke, lpe] = lammps("in.check");
     assert_eq!(step, 400.0);
+    eprintln!(
+        "LAMMPS vs rapier-dem after 400 steps: ke rel {:e} (bound 1e-13), pe rel {:e} (bound \
+         3e-13)",
+        rel(lke, ke),
+        rel(lpe, pe)
+    );
     assert!(
-        rel(lke, ke) < 1e-9,
+        rel(lke, ke) < 1e-13,
         "ke {lke:?} vs rapier-dem {ke:?} (rel {:e})",
         rel(lke, ke)
     );
     assert!(
-        rel(lpe, pe) < 1e-9,
+        rel(lpe, pe) < 3e-13,
         "pe {lpe:?} vs rapier-dem {pe:?} (rel {:e})",
-        rel(lpe, pe)
-    );
-    eprintln!(
-        "LAMMPS vs rapier-dem after 400 steps: ke rel {:e}, pe rel {:e}",
-        rel(lke, ke),
         rel(lpe, pe)
     );
     let _ = std::fs::remove_dir_all(&d);

@@ -70,9 +70,10 @@ fn reordered_field_equals_lammps_on_the_many_body_fixtures() {
                 .abs()
                 .max((f.force[i].y - b.fy).abs())
                 .max((f.torque[i] - b.tz).abs());
-            assert!(err <= 1e-12 * scale, "case {k} body {i}: off by {err:e}");
+            // Measured: 2.0e-16 of the case's scale.
+            assert!(err <= 2e-14 * scale, "case {k} body {i}: off by {err:e}");
         }
-        assert!((f.energy - expected.pe).abs() <= 1e-12 * scale);
+        assert!((f.energy - expected.pe).abs() <= 2e-14 * scale);
         checked += 1;
     }
     assert!(checked >= 3);
@@ -130,7 +131,7 @@ fn shuffled_input_is_reordered_and_runs_like_the_input_order() {
         assert!(max_rel_diff(never.pair_forces(), auto.pair_forces()) < 1e-13);
         // The sums differ in the last bits; the 2025 law's discrete choices turn such a
         // difference into a jump sooner or later (measured: after 15 steps here), the
-        // corrected law stays at round-off (3e-15 after 30 steps).
+        // corrected law stays at round-off (1e-15 after 30 steps).
         let steps = if model == Model::Lammps2025 { 10 } else { 30 };
         for _ in 0..steps {
             auto.step();
@@ -143,7 +144,8 @@ fn shuffled_input_is_reordered_and_runs_like_the_input_order() {
                 .max((a.theta - b.theta).abs())
                 .max((a.velocity - b.velocity).norm());
         }
-        assert!(worst < 1e-12, "{model:?}: states differ by {worst:e}");
+        // Measured: 1.0e-15 (fraige), 7.2e-16 (lammps-2025).
+        assert!(worst < 1e-13, "{model:?}: states differ by {worst:e}");
         if model == Model::Fraige {
             assert!(auto.field.springs().len() > 100);
             assert_eq!(auto.field.springs().len(), never.field.springs().len());

@@ -23,8 +23,9 @@ fn square(center: (f64, f64), theta: f64, v: (f64, f64), omega: f64) -> String {
 }
 
 fn close(a: f64, b: f64, what: &str) {
+    // Measured: at most 8.9e-16 relative to max(1, |LAMMPS|).
     let err = (a - b).abs() / b.abs().max(1.0);
-    assert!(err <= 1e-12, "{what}: {a} vs LAMMPS {b} (rel {err:e})");
+    assert!(err <= 1e-13, "{what}: {a} vs LAMMPS {b} (rel {err:e})");
 }
 
 const IZZ_SQUARE: f64 = 4.0 / 6.0;
