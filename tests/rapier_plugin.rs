@@ -144,6 +144,20 @@ fn kernel_run(scene: &Value, rule: RotationRule) -> RunOutput {
     )
 }
 
+// Bounds about 100× what is measured (`-- --nocapture` prints the measurements), so that a
+// regression far below any physical scale fails.
+
+/// f64 Rapier (Richardson) against the kernel over 1,000 steps: centres, angles, velocities
+/// and ω; measured 1.8e-13 (seed 2).
+const RAPIER_VS_KERNEL: f64 = 2e-11;
+/// The same on the cohesive packing with both laws (friction history on `fraige`); measured
+/// 7.1e-13 (lammps-2025).
+const RAPIER_VS_KERNEL_LAWS: f64 = 7e-11;
+/// pe and ke of those runs, relative to 1 + |kernel value|; measured 8.9e-15 and 3.8e-14.
+const RAPIER_VS_KERNEL_ENERGY: f64 = 4e-12;
+/// `DemRotation::Rapier` against the kernel's `RotationRule::Linearized`; measured 4.9e-13.
+const RAPIER_RULE_VS_LINEARIZED: f64 = 5e-11;
+
 fn has_contacts(out: &RunOutput) -> bool {
     out.snapshots.iter().any(|s| s.pe != 0.0)
 }
@@ -156,12 +170,18 @@ fn f64_richardson_equals_kernel_for_1000_steps() {
         let r = rapier_run(&scene, DemRotation::Richardson, false);
         assert!(has_contacts(&k));
         let dev = max_dev(&k, &r, true);
-        eprintln!("f64 Richardson vs kernel, seed {seed}: {dev:e}");
-        assert!(dev < 1e-9, "deviation {dev}");
+        let (mut epe, mut eke) = (0.0f64, 0.0f64);
         for (a, b) in k.snapshots.iter().zip(&r.snapshots) {
-            assert!((a.pe - b.pe).abs() <= 1e-9 * (1.0 + a.pe.abs()));
-            assert!((a.ke - b.ke).abs() <= 1e-9 * (1.0 + a.ke.abs()));
+            epe = epe.max((a.pe - b.pe).abs() / (1.0 + a.pe.abs()));
+            eke = eke.max((a.ke - b.ke).abs() / (1.0 + a.ke.abs()));
         }
+        eprintln!(
+            "f64 Richardson vs kernel, seed {seed}: {dev:.3e} (bound {RAPIER_VS_KERNEL:e}), pe \
+             {epe:.3e}, ke {eke:.3e} (bound {RAPIER_VS_KERNEL_ENERGY:e})"
+        );
+        assert!(dev < RAPIER_VS_KERNEL, "deviation {dev}");
+        assert!(epe <= RAPIER_VS_KERNEL_ENERGY, "pe deviation {epe}");
+        assert!(eke <= RAPIER_VS_KERNEL_ENERGY, "ke deviation {eke}");
     }
 }
 
@@ -180,8 +200,11 @@ fn f64_equals_kernel_with_both_laws_and_friction_history() {
         let r = rapier_run(&scene, DemRotation::Richardson, false);
         assert!(has_contacts(&k));
         let dev = max_dev(&k, &r, true);
-        eprintln!("f64 Richardson vs kernel, {model}, history {history}: {dev:e}");
-        assert!(dev < 1e-9, "{model}: deviation {dev}");
+        eprintln!(
+            "f64 Richardson vs kernel, {model}, history {history}: {dev:.3e} (bound \
+             {RAPIER_VS_KERNEL_LAWS:e})"
+        );
+        assert!(dev < RAPIER_VS_KERNEL_LAWS, "{model}: deviation {dev}");
     }
 }
 
@@ -191,8 +214,10 @@ fn f64_rapier_rotation_equals_kernel_linearized_for_1000_steps() {
     let k = kernel_run(&scene, RotationRule::Linearized);
     let r = rapier_run(&scene, DemRotation::Rapier, false);
     let dev = max_dev(&k, &r, true);
-    eprintln!("f64 Rapier rule vs kernel Linearized: {dev:e}");
-    assert!(dev < 1e-9, "deviation {dev}");
+    eprintln!(
+        "f64 Rapier rule vs kernel Linearized: {dev:.3e} (bound {RAPIER_RULE_VS_LINEARIZED:e})"
+    );
+    assert!(dev < RAPIER_RULE_VS_LINEARIZED, "deviation {dev}");
     // and the two rules differ measurably, so the test can tell them apart
     let kr = kernel_run(&scene, RotationRule::Richardson);
     assert!(max_dev(&kr, &r, false) > 1e-9);
@@ -210,9 +235,15 @@ fn f32_close_to_kernel() {
     let k = kernel_run(&scene, RotationRule::Richardson);
     let r = rapier_run(&scene, DemRotation::Richardson, true);
     let dev = max_dev(&k, &r, false);
-    eprintln!("f32 Richardson vs kernel: {dev:e}");
+    eprintln!("f32 Richardson vs kernel: {dev:.3e} (bound {F32_TOLERANCE:e})");
     assert!(dev < F32_TOLERANCE, "deviation {dev}");
 }
+
+/// `run --engine rapier` against the LAMMPS trajectories at every snapshot of 1,200 steps:
+/// centres and angles (measured 1.6e-12, traj_16), velocities and ω (4.5e-11, traj_64), pe
+/// and ke relative to max(1, |LAMMPS|) (1.8e-12 and 1.4e-13, traj_64). A change of k_n by
+/// 1e-9 relative inside the kernel fails it.
+const RAPIER_VS_LAMMPS: (f64, f64, f64, f64) = (1.6e-10, 5e-9, 2e-10, 1.4e-11);
 
 #[test]
 fn lammps_trajectory_fixtures() {
@@ -238,9 +269,22 @@ fn lammps_trajectory_fixtures() {
         let expected: RunOutput = serde_json::from_value(v["expected"].clone()).unwrap();
         let spec = scene.run_spec(&name).unwrap();
         let got = rapier_dem::app::rapier_f64::run_scene(&scene, spec).unwrap();
+        assert_eq!(got.snapshots.len(), expected.snapshots.len(), "{name}");
+        let (tx, tv, tpe, tke) = RAPIER_VS_LAMMPS;
         let dev = max_dev(&expected, &got, false);
-        eprintln!("{name}: rapier vs LAMMPS {dev:e}");
-        assert!(dev < 2e-4, "{name}: deviation {dev}");
+        let dev_v = max_dev(&expected, &got, true);
+        let (mut epe, mut eke) = (0.0f64, 0.0f64);
+        for (a, b) in expected.snapshots.iter().zip(&got.snapshots) {
+            epe = epe.max((a.pe - b.pe).abs() / a.pe.abs().max(1.0));
+            eke = eke.max((a.ke - b.ke).abs() / a.ke.abs().max(1.0));
+        }
+        eprintln!(
+            "{name}: rapier vs LAMMPS, positions/angles {dev:.3e} (bound {tx:e}), with \
+             velocities {dev_v:.3e} ({tv:e}), pe {epe:.3e} ({tpe:e}), ke {eke:.3e} ({tke:e})"
+        );
+        assert!(dev < tx, "{name}: deviation {dev}");
+        assert!(dev_v < tv, "{name}: velocity deviation {dev_v}");
+        assert!(epe < tpe && eke < tke, "{name}: pe {epe}, ke {eke}");
     }
 }
 
@@ -376,19 +420,20 @@ fn forces_equal_kernel_on_random_states() {
         let want = field.compute(&poses, &twists);
         assert!(want.energy != 0.0);
         let scale = want.force.iter().map(|f| f.norm()).fold(1.0, f64::max);
+        // Measured: 1.1e-15 of the largest force (round 4), energy 1.2e-16.
         for k in 0..states.len() {
             assert!(
-                (got.force[k] - want.force[k]).norm() <= 1e-9 * scale,
+                (got.force[k] - want.force[k]).norm() <= 1e-13 * scale,
                 "round {round}, body {k}: {:?} vs {:?}",
                 got.force[k],
                 want.force[k]
             );
             assert!(
-                (got.torque[k] - want.torque[k]).abs() <= 1e-9 * scale,
+                (got.torque[k] - want.torque[k]).abs() <= 1e-13 * scale,
                 "body {k}"
             );
         }
-        assert!((got.energy - want.energy).abs() <= 1e-9 * (1.0 + want.energy.abs()));
+        assert!((got.energy - want.energy).abs() <= 1e-14 * (1.0 + want.energy.abs()));
         // and what the stage writes into Rapier is that force (after the half-kick start)
         w.stage.prepare_step(&mut w.bodies, w.gravity).unwrap();
         for k in 0..states.len() {
@@ -516,9 +561,10 @@ fn spinning_grains_count_their_turns_under_both_rotation_rules() {
         }
         let states = w.states().unwrap();
         for (k, (theta0, omega)) in [(0.3, 37.0f64), (-2.0, -23.0f64)].into_iter().enumerate() {
-            // Richardson's per-step error O((ω·dt)³) adds up to 6e-3 here; a lost turn is 2π.
+            // Richardson's per-step error O((ω·dt)³) adds up to 6.3e-3 here; a lost turn is
+            // 2π. Rapier's rule is exactly atan(ω·dt) per step: measured 1.4e-14.
             let (per_step, tol) = match rotation {
-                DemRotation::Rapier => ((omega * 1e-3).atan(), 1e-8),
+                DemRotation::Rapier => ((omega * 1e-3).atan(), 1.5e-12),
                 DemRotation::Richardson => (omega * 1e-3, 2e-2),
             };
             let expected = theta0 + 3000.0 * per_step;

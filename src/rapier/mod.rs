@@ -31,8 +31,9 @@
 //!
 //! # Precision and cost
 //! - f64, [`DemRotation::Richardson`]: a Rapier run equals a kernel run to round-off (7e-13
-//!   over 1,000 steps of dense packings, both laws) and the LAMMPS trajectories to 1.6e-12.
-//!   [`DemRotation::Rapier`] equals the kernel's `RotationRule::Linearized` to 1e-12.
+//!   over 1,000 steps of dense packings, both laws) and the LAMMPS trajectories to 1.6e-12
+//!   (`tests/rapier_plugin.rs`, asserted at 100× these).
+//!   [`DemRotation::Rapier`] equals the kernel's `RotationRule::Linearized` to 5e-13.
 //! - f32: Rapier stores positions in f32, so each step rounds x + dt·v to an ulp of |x|;
 //!   deviations from the kernel grow with the coordinates (1e-4 over 1,000 steps near the
 //!   origin, 0.2 over 2,000 steps on a 40-unit lattice).
