@@ -14,7 +14,7 @@ use rapier_dem::record::rerun::{
     ENTITY_OUTLINES, ENTITY_PE, ENTITY_TOTAL, ENTITY_VELOCITIES, ENTITY_WALLS, ENTITY_WORK_DISS,
     ENTITY_WORK_JA,
 };
-use rapier_dem::record::{Frame, SceneInfo};
+use rapier_dem::record::Frame;
 
 fn tmp(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("record-{}-{name}", std::process::id()))
@@ -55,12 +55,19 @@ fn scene() -> Scene {
     Scene::from_json(&scene_json(), "test").expect("valid scene")
 }
 
+/// Rerun stores positions as f32: a centre reads back as exactly the f32 nearest the run's.
 fn f32_close(a: f32, b: f64) -> bool {
-    let b32 = b as f32;
-    (a - b32).abs() <= f32::EPSILON * b32.abs().max(1.0)
+    a == b as f32
 }
 
-/// Centres and energies read back equal the run's snapshots at every logged step.
+/// The energies read back (f64 scalars; ke is logged as its translational and rotational
+/// parts) against the run's, relative to max(1, |value|): measured at most 2.3e-16 (one
+/// rounding of the sum), bound about 100× that.
+const ENERGY_READ_BACK: f64 = 2.5e-14;
+
+/// Centres and energies read back equal the run's snapshots at every logged step: centres
+/// exactly (as f32), pe and the work tallies bit for bit, ke and the total to
+/// [`ENERGY_READ_BACK`].
 fn check_against(rec: &RecordingContents, run: &RunOutput, n_bodies: usize) {
     let steps: Vec<i64> = run.snapshots.iter().map(|s| s.step as i64).collect();
     assert_eq!(rec.steps(), steps, "logged steps");
@@ -83,7 +90,7 @@ fn check_against(rec: &RecordingContents, run: &RunOutput, n_bodies: usize) {
         let kr = rec.scalar(ENTITY_KE_ROT, step).expect("ke_rot");
         let pe = rec.scalar(ENTITY_PE, step).expect("pe");
         let total = rec.scalar(ENTITY_TOTAL, step).expect("total");
-        let tol = 1e-12 * s.ke.abs().max(1.0);
+        let tol = ENERGY_READ_BACK * s.ke.abs().max(1.0);
         assert!(
             (kt + kr - s.ke).abs() <= tol,
             "step {step}: ke {} vs {}",
@@ -91,7 +98,7 @@ fn check_against(rec: &RecordingContents, run: &RunOutput, n_bodies: usize) {
             s.ke
         );
         assert_eq!(pe, s.pe, "step {step}: pe");
-        assert!((total - (s.ke + s.pe)).abs() <= 1e-12 * total.abs().max(1.0));
+        assert!((total - (s.ke + s.pe)).abs() <= ENERGY_READ_BACK * total.abs().max(1.0));
         // The corrected law's work tallies (this scene uses the default law).
         let (w_ja, w_diss) = (
             s.w_ja.expect("w_ja in run"),
@@ -101,12 +108,14 @@ fn check_against(rec: &RecordingContents, run: &RunOutput, n_bodies: usize) {
             rec.scalar(ENTITY_WORK_JA, step).expect("work_ja"),
             rec.scalar(ENTITY_WORK_DISS, step).expect("work_diss"),
         );
-        assert!(
-            (r_ja - w_ja).abs() <= 1e-12 * w_ja.abs().max(1.0),
+        assert_eq!(
+            r_ja.to_bits(),
+            w_ja.to_bits(),
             "step {step}: w_ja {r_ja} vs {w_ja}"
         );
-        assert!(
-            (r_diss - w_diss).abs() <= 1e-12 * w_diss.abs().max(1.0),
+        assert_eq!(
+            r_diss.to_bits(),
+            w_diss.to_bits(),
             "step {step}: w_diss {r_diss} vs {w_diss}"
         );
         let t_ns = rec.sim_time_ns.get(&step).copied().expect("sim_time");
