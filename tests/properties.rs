@@ -99,7 +99,9 @@ fn applied_pattern(
 fn forces_are_unchanged_by_a_global_translation() {
     // The 2025 law makes discrete choices (which contact pair gets force: the first with
     // δ_a > 0, where δ_a can be a rounding residue when two contacts share a vertex). A
-    // translation may flip such a choice; everything else must be invariant to 1e-9.
+    // translation may flip such a choice (the forces then change by 0.15-0.8 of the largest);
+    // everything else must be invariant to 2.5e-11 of the largest force and 1e-12 of the
+    // energy, about 100× the rounding measured (2.4e-13 and 1.1e-14).
     let mut clean = 0;
     for seed in 100..120 {
         let (b, s, style, c) = random_scene(seed, 50);
@@ -107,12 +109,15 @@ fn forces_are_unchanged_by_a_global_translation() {
         let (f0, e0) = evaluate(&b, &s, style, &c, Vector2::zeros());
         let (f1, e1) = evaluate(&b, &s, style, &c, shift);
         let scale = f0.iter().flatten().map(|x| x.abs()).fold(1.0, f64::max);
-        let same = f0
+        let err = f0
             .iter()
             .flatten()
             .zip(f1.iter().flatten())
-            .all(|(a, b)| (a - b).abs() <= 1e-9 * scale)
-            && (e0 - e1).abs() <= 1e-9 * e0.abs().max(1.0);
+            .map(|(a, b)| (a - b).abs() / scale)
+            .fold(0.0, f64::max);
+        let err_e = (e0 - e1).abs() / e0.abs().max(1.0);
+        eprintln!("seed {seed}: translation changes forces by {err:.2e}, energy by {err_e:.2e}");
+        let same = err <= 2.5e-11 && err_e <= 1e-12;
         if same {
             clean += 1;
         } else {
@@ -123,7 +128,7 @@ fn forces_are_unchanged_by_a_global_translation() {
             );
         }
     }
-    // Measured: 14 of 20 of these deep-overlap packings have no flipping choice.
+    // Measured: 15 of 20 of these deep-overlap packings have no flipping choice.
     assert!(
         clean >= 10,
         "only {clean} of 20 dense scenes were free of knife-edge contact choices"
@@ -191,6 +196,84 @@ fn verlet_reuse_is_invisible_in_trajectories() {
         assert_eq!(x.center.y.to_bits(), y.center.y.to_bits());
         assert_eq!(x.theta.to_bits(), y.theta.to_bits());
     }
+}
+
+/// Newton's third law and the angular-momentum balance of the corrected law on dense random
+/// packings of every shape kind, with damping and friction (with and without history): the
+/// net force and the net torque about the origin, Σ (x × F + τ), relative to the largest
+/// force or torque. Measured 8.2e-16 and 2.5e-15 (the rounding of the sums): bounds 100×
+/// that, so a law that breaks the balance by a part in 1e13 fails.
+const MOMENTUM_BOUNDS: (f64, f64) = (8e-14, 2.5e-13);
+
+#[test]
+fn corrected_law_balances_momentum_to_rounding() {
+    let (mut worst_p, mut worst_l) = (0.0f64, 0.0f64);
+    for round in 0..30u64 {
+        let mut rng = Rng(2024 + round);
+        let n = 40;
+        let mut bodies = vec![];
+        let mut states = vec![];
+        for k in 0..n {
+            let shape = common::random_shape(&mut rng, (k + round as usize) % 5);
+            bodies.push(Body::new(shape, rng.range(0.5, 2.0)).unwrap());
+            states.push(BodyState {
+                center: Vector2::new(
+                    (k % 7) as f64 * 0.9 + rng.range(-0.2, 0.2),
+                    (k / 7) as f64 * 0.9 + rng.range(-0.2, 0.2),
+                ),
+                theta: rng.range(-3.0, 3.0),
+                velocity: Vector2::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)),
+                omega: rng.range(-2.0, 2.0),
+            });
+        }
+        let style = PairStyle {
+            c_n: 0.5,
+            c_t: 0.5,
+            mu: 0.4,
+            delta_ua: 0.5,
+            cutoff: 0.1,
+        };
+        let coeffs = CoeffTable::new(
+            1,
+            PairCoeff {
+                k_n: 100.0,
+                k_na: 5.0,
+            },
+        );
+        let thetas: Vec<f64> = states.iter().map(|s| s.theta).collect();
+        let mut ff =
+            ForceField::try_new(Model::Fraige, style, coeffs, &bodies, &thetas, 0.1).unwrap();
+        if round % 2 == 1 {
+            ff.set_history(Some(rapier_dem::kernel::FrictionHistory::default()))
+                .unwrap();
+            ff.history_dt = 1e-3;
+        }
+        let poses: Vec<Pose> = states.iter().map(|s| Pose::at(s.center)).collect();
+        let twists: Vec<Twist> = states
+            .iter()
+            .map(|s| Twist {
+                velocity: s.velocity,
+                omega: s.omega,
+            })
+            .collect();
+        let f = ff.try_compute(&poses, &twists).unwrap();
+        let (mut p, mut l, mut scale) = (Vector2::zeros(), 0.0, 0.0f64);
+        for ((s, fk), &tk) in states.iter().zip(&f.force).zip(&f.torque) {
+            p += fk;
+            l += s.center.x * fk.y - s.center.y * fk.x + tk;
+            scale = scale.max(fk.norm()).max(tk.abs());
+        }
+        assert!(scale > 1.0, "round {round}: the packing must interact");
+        worst_p = worst_p.max(p.norm() / scale);
+        worst_l = worst_l.max(l.abs() / scale);
+    }
+    let (bp, bl) = MOMENTUM_BOUNDS;
+    eprintln!(
+        "corrected law: net force {worst_p:.2e} (bound {bp:e}), net torque {worst_l:.2e} \
+         (bound {bl:e}) of the largest load"
+    );
+    assert!(worst_p <= bp, "net force {worst_p:e}");
+    assert!(worst_l <= bl, "net torque {worst_l:e}");
 }
 
 #[test]
