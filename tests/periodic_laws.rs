@@ -159,3 +159,63 @@ fn a_cluster_crossing_the_boundary_follows_its_open_space_trajectory() {
         assert!(worst <= 1e-12, "{model}: {worst}");
     }
 }
+
+/// Two grains touching through the x boundary and sheared past each other, with friction
+/// history: the periodic run equals the same grains side by side in open space, where their
+/// spring stretches step after step (one pair, one or two contacts: no chaos, no role
+/// question). Disks, and squares face to face: 2.9e-14 measured (before the fix the springs
+/// through the boundary were looked up without their shift and reset every step: 0.15).
+#[test]
+fn a_spring_through_the_boundary_lives_as_in_open_space() {
+    let side = 6.0;
+    let steps = 300;
+    let square = json!([[-0.45, -0.45], [0.45, -0.45], [0.45, 0.45], [-0.45, 0.45]]);
+    for (name, vertices, rr, x_a) in [
+        ("disks", json!([[0.0, 0.0]]), 0.5, 0.2),
+        ("squares", square, 0.05, 0.2),
+    ] {
+        for model in ["fraige", "lammps-develop"] {
+            // Centre distance 0.96 through the boundary: overlap 0.04.
+            let body = |x: f64, vy: f64| {
+                json!({"center": [x, 1.0], "vertices": vertices, "rounded_radius": rr,
+                       "mass": 1.0, "velocity": [0.0, vy]})
+            };
+            let x_b = x_a - 0.96;
+            let run = |boxed: bool| {
+                let x = if boxed { x_b + side } else { x_b };
+                let mut extra = json!({"steps": steps, "dt": 1e-3, "snapshot_every": steps,
+                                       "history": {}});
+                if boxed {
+                    extra["box"] =
+                        json!({"lo": [0.0, 0.0], "hi": [side, side], "periodic": [true, false]});
+                }
+                let s = scene(model, vec![body(x_a, 0.5), body(x, -0.5)], extra);
+                run_kernel(&s, steps, 1e-3, steps, RotationRule::Richardson)
+            };
+            let (open, boxed) = (run(false), run(true));
+            let (so, sb) = (
+                open.snapshots.last().unwrap(),
+                boxed.snapshots.last().unwrap(),
+            );
+            let mut worst = 0.0f64;
+            for (b, (x, y)) in so.bodies.iter().zip(&sb.bodies).enumerate() {
+                // Grain 1 starts one period to the right of its open-space twin.
+                let mut im = y.image.unwrap_or([0, 0]);
+                im[0] -= b as i32;
+                for k in 0..2 {
+                    worst = worst.max((x.center[k] - (y.center[k] + im[k] as f64 * side)).abs());
+                    worst = worst.max((x.velocity[k] - y.velocity[k]).abs());
+                }
+                worst = worst.max((x.omega - y.omega).abs());
+            }
+            // The spring slows the shear: without it the grains keep more of their speed.
+            let slowed = 0.5 - so.bodies[0].velocity[1];
+            eprintln!("{name} {model}: periodic vs open after {steps} steps {worst:.2e}; shear speed lost {slowed:.3e}");
+            assert!(
+                slowed > 1e-3,
+                "{name} {model}: the contact must shear ({slowed:e})"
+            );
+            assert!(worst <= 3e-12, "{name} {model}: {worst:e}");
+        }
+    }
+}

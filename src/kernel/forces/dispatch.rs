@@ -145,9 +145,11 @@ pub(super) fn evaluate_one(
                 let (im_i, im_j) = (image(tag_i), image(tag_j));
                 let key_shift = [shift[0] + im_i[0] - im_j[0], shift[1] + im_i[1] - im_j[1]];
                 let spring = ctx.history.map(|h| SpringInput {
+                    // Found under the key it was stored with (a pair through a boundary
+                    // has a non-zero shift even when neither body has wrapped).
                     xi: ctx
                         .springs
-                        .lookup(id_i, id_j)
+                        .lookup_image(id_i, id_j, key_shift)
                         .unwrap_or_else(Vector2::zeros),
                     k_t: h.k_t_for(ti, tj, coeff.k_n),
                     dt: ctx.history_dt,
