@@ -678,15 +678,18 @@ mod stage {
             ),
             "{e:?}"
         );
-        // so does a bad skin given through set_settings
+        // a bad skin given through set_settings is refused at once, changing nothing
         let mut dem = DemStage::new(style(), coeff()).unwrap();
         let mut w = world();
         grains(&mut dem, &mut w);
-        dem.set_settings(DemSettings {
-            verlet_skin: Some(f64::NAN),
-            ..DemSettings::default()
-        });
-        let e = step(&mut dem, &mut w, 1e-3, Vector::ZERO).unwrap_err();
+        let e = dem
+            .set_settings(DemSettings {
+                verlet_skin: Some(f64::NAN),
+                ..DemSettings::default()
+            })
+            .unwrap_err();
+        assert_eq!(*dem.settings(), DemSettings::default());
+        assert!(step(&mut dem, &mut w, 1e-3, Vector::ZERO).is_ok());
         assert!(
             matches!(
                 e,

@@ -202,8 +202,8 @@ fn a_spring_through_the_boundary_lives_as_in_open_space() {
                 // Grain 1 starts one period to the right of its open-space twin.
                 let mut im = y.image.unwrap_or([0, 0]);
                 im[0] -= b as i32;
-                for k in 0..2 {
-                    worst = worst.max((x.center[k] - (y.center[k] + im[k] as f64 * side)).abs());
+                for (k, &ik) in im.iter().enumerate() {
+                    worst = worst.max((x.center[k] - (y.center[k] + ik as f64 * side)).abs());
                     worst = worst.max((x.velocity[k] - y.velocity[k]).abs());
                 }
                 worst = worst.max((x.omega - y.omega).abs());

@@ -606,8 +606,17 @@ fn grain_lookups_follow_registration_and_removal() {
         DemCollider::new(sq.clone(), 1.0),
     );
     assert!(matches!(again, Err(DemError::AlreadyRegistered(_))));
-    assert!(w.dem.unregister(handles[1].body));
-    assert!(!w.dem.unregister(handles[1].body));
+    assert_eq!(
+        w.dem
+            .unregister(&mut w.bodies, &mut w.colliders, handles[1].body)
+            .unwrap(),
+        handles[1]
+    );
+    assert!(matches!(
+        w.dem
+            .unregister(&mut w.bodies, &mut w.colliders, handles[1].body),
+        Err(DemError::NotAGrain(_))
+    ));
     assert_eq!(w.dem.index_of_body(handles[1].body), None);
     assert_eq!(w.dem.index_of_collider(handles[1].collider), None);
     for (k, h) in [
@@ -881,10 +890,13 @@ fn errors_are_typed() {
     assert!(matches!(e, DemError::Shape(_)));
     let bodies_before = w.bodies.len();
     let mut bad = stage();
-    bad.set_settings(DemSettings {
+    let bad_group = DemSettings {
         dem_group: Some(32),
         ..Default::default()
-    });
+    };
+    assert_eq!(bad.set_settings(bad_group), Err(DemError::BadGroup(32)));
+    // Unchecked at construction: refused at the first registration.
+    let mut bad = DemStage::with_table(bad.model(), *bad.style(), bad.coeffs().clone(), bad_group);
     let e = bad
         .insert_body(
             &mut w.bodies,
@@ -935,7 +947,10 @@ fn errors_are_typed() {
     );
     let e = w.dem.prepare_step(&mut w.bodies, V::ZERO).unwrap_err();
     assert!(matches!(e, DemError::MissingBody(_)));
-    assert!(w.dem.unregister(h.body));
+    assert!(w
+        .dem
+        .unregister(&mut w.bodies, &mut w.colliders, h.body)
+        .is_ok());
     assert!(w.dem.prepare_step(&mut w.bodies, V::ZERO).is_ok());
     assert!(DemStage::new(
         PairStyle {

@@ -43,6 +43,39 @@ pub struct ContactRecord {
     /// The pair's friction spring ξ after this evaluation, seen from `body_a` (zero without
     /// history, or when the pair does not touch and its spring is dropped).
     pub spring: Vector2<f64>,
+    /// Unit normal from body b toward body a: the direction of a repulsive force on body a
+    /// (zero for two disks at one centre).
+    pub normal: Vector2<f64>,
+    /// The contact point: midway between the two rounded surfaces along the normal.
+    pub point: Vector2<f64>,
+    /// In a periodic box, the periods between the unwrapped bodies of the pair (body b's image
+    /// as seen from body a); [0, 0] in open space. With the two bodies' ids it is the key of the
+    /// pair's friction spring ([`crate::kernel::Spring`]).
+    pub shift: [i32; 2],
+}
+
+/// The point midway between two rounded surfaces: core points `p_a`, `p_b` with rounding radii
+/// `r_a`, `r_b`, unit normal `n` from b toward a.
+#[inline]
+pub fn surface_midpoint(
+    p_a: Vector2<f64>,
+    p_b: Vector2<f64>,
+    n: Vector2<f64>,
+    r_a: f64,
+    r_b: f64,
+) -> Vector2<f64> {
+    ((p_a - n * r_a) + (p_b + n * r_b)) * 0.5
+}
+
+/// The unit vector along `delta` (zero for a zero vector).
+#[inline]
+pub fn unit_or_zero(delta: Vector2<f64>) -> Vector2<f64> {
+    let d = delta.norm();
+    if d > 0.0 {
+        delta / d
+    } else {
+        Vector2::zeros()
+    }
 }
 
 /// Surface measurement between two centerline points: δ = a − b, its length, and R.

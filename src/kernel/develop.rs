@@ -335,6 +335,9 @@ fn disk_disk(
             force_tangential: f_t,
             applied: true,
             spring: Vector2::zeros(),
+            normal: n,
+            point: pc,
+            shift: [0, 0],
         });
     }
 }
@@ -422,6 +425,9 @@ fn vertex_against_core(
                     force_tangential: Vector2::zeros(),
                     applied: true,
                     spring: Vector2::zeros(),
+                    normal: n,
+                    point: contact_point(x_v, near.point, n, a.rr, b.rr),
+                    shift: [0, 0],
                 });
             }
         }
@@ -480,7 +486,7 @@ fn contact_point(
     r_owner: f64,
     r_other: f64,
 ) -> Vector2<f64> {
-    ((p_owner - n * r_owner) + (p_other + n * r_other)) * 0.5
+    crate::kernel::contact::surface_midpoint(p_owner, p_other, n, r_owner, r_other)
 }
 
 /// An applied contact: f_e + j_a·f_c along the normal at the contact point (Eq. 1, 5), the
@@ -622,5 +628,8 @@ fn contact_record(
         force_tangential: Vector2::zeros(),
         applied,
         spring: Vector2::zeros(),
+        normal: c.n,
+        point: contact_point(c.x_v, c.x_e, c.n, owner.rr, other.rr),
+        shift: [0, 0],
     }
 }

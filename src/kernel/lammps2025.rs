@@ -121,6 +121,7 @@ fn disk_disk(
     out.force_j -= total;
     out.energy += e;
     if let Some(rec) = records {
+        let normal = contact::unit_or_zero(gap.delta);
         rec.push(ContactRecord {
             kind: ContactKind::DiskDisk,
             body_a: bi.index,
@@ -133,6 +134,9 @@ fn disk_disk(
             force_tangential: f_t,
             applied: true,
             spring: Vector2::zeros(),
+            normal,
+            point: contact::surface_midpoint(bi.center, bj.center, normal, bi.rr, bj.rr),
+            shift: [0, 0],
         });
     }
 }
@@ -279,6 +283,15 @@ fn record(
         force_tangential: Vector2::zeros(),
         applied,
         spring: Vector2::zeros(),
+        normal: contact::unit_or_zero(point_a - point_b),
+        point: contact::surface_midpoint(
+            point_a,
+            point_b,
+            contact::unit_or_zero(point_a - point_b),
+            a.rr,
+            b.rr,
+        ),
+        shift: [0, 0],
     }
 }
 
@@ -334,17 +347,18 @@ fn resolve_contacts(
         if let Some(rec) = records.as_deref_mut() {
             let (a, b) = if c.vertex_on_i { (bi, bj) } else { (bj, bi) };
             rec.push(ContactRecord {
-                kind: ContactKind::VertexEdge,
-                body_a: a.index,
-                body_b: b.index,
-                point_a: c.x_v,
-                point_b: c.x_e,
-                separation: c.separation,
-                normal_law: c.normal_law,
-                force_normal: f_normal,
                 force_tangential: f_tangential,
-                applied,
-                spring: Vector2::zeros(),
+                ..record(
+                    a,
+                    b,
+                    ContactKind::VertexEdge,
+                    c.x_v,
+                    c.x_e,
+                    c.separation,
+                    c.normal_law,
+                    f_normal,
+                    applied,
+                )
             });
         }
     }

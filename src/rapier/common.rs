@@ -78,6 +78,37 @@ pub enum DemError {
         /// What is not finite: `position`, `rotation`, `velocity` or `angular velocity`.
         what: &'static str,
     },
+    /// A handle (or index) that names no registered grain.
+    #[error("{0} is not a registered DEM grain")]
+    NotAGrain(String),
+    /// A parry shape with no rounded-polygon form (compound, mesh, half-space, ...).
+    #[error("a {0} shape has no rounded-polygon form (supported: ball, capsule, segment, cuboid, round cuboid, triangle, round triangle, convex polygon, round convex polygon)")]
+    UnsupportedShape(String),
+    /// The grain's body has locked axes.
+    #[error("a DEM grain's body must have no locked axes (the law gives it a force and a torque)")]
+    LockedAxes,
+    /// Another collider of the body has mass: Rapier's mass of the body would not be the
+    /// grain's.
+    #[error("collider {collider:?} on the grain's body has mass {mass}: give it density 0 (the grain's mass is the body's)")]
+    MassiveCollider {
+        /// The other collider, as raw `(index, generation)` parts.
+        collider: (u32, u32),
+        /// Its mass.
+        mass: f64,
+    },
+    /// The collider's shape (at its offset from the body) is not the grain's.
+    #[error("collider {collider:?} does not match the DEM grain: {detail}")]
+    ShapeMismatch {
+        /// The collider, as raw `(index, generation)` parts.
+        collider: (u32, u32),
+        /// What differs.
+        detail: String,
+    },
+    /// `DemSettings::dem_group` changed while grains are registered.
+    #[error(
+        "dem_group can only change while no grain is registered (it is applied at registration)"
+    )]
+    GroupChange,
     /// The given angle does not match the body's Rapier rotation.
     #[error("angle {given} does not match the body's rotation ({rapier} rad)")]
     AngleMismatch {

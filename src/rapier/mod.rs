@@ -80,23 +80,33 @@ macro_rules! plugin_modules {
     () => {
         #[path = "plugin/collider.rs"]
         mod collider;
+        #[path = "plugin/contact.rs"]
+        mod contact;
         #[path = "plugin/convert.rs"]
         mod convert;
+        #[path = "plugin/events.rs"]
+        mod events;
         #[path = "plugin/hooks.rs"]
         mod hooks;
+        #[path = "plugin/query.rs"]
+        mod query;
         #[path = "plugin/registry.rs"]
         mod registry;
+        #[path = "plugin/shape.rs"]
+        pub mod shape;
         #[path = "plugin/stage.rs"]
         mod stage;
+        #[path = "plugin/step.rs"]
+        mod step;
 
-        pub use collider::{DemCollider, DemContact, DemHandle};
-        pub use convert::{
-            collider_shape, configure_integration_parameters, dem_integration_parameters,
-        };
+        pub use collider::{DemCollider, DemForce, DemHandle, GrainKey};
+        pub use contact::{DemContact, DemContactId, DemEvent, DemPair};
+        pub use convert::{configure_integration_parameters, dem_integration_parameters};
         // Used by the application's scene runner (feature `cli`).
         #[cfg_attr(not(feature = "cli"), allow(unused_imports))]
         pub(crate) use convert::{real, to64, vec_real};
         pub use hooks::DemHooks;
+        pub use shape::collider_shape;
         pub use stage::DemStage;
     };
 }

@@ -116,6 +116,11 @@ pub(super) fn evaluate_one(
         };
         let (ti, tj) = (ctx.body_type[i], ctx.body_type[j]);
         let coeff = ctx.coeffs.get(ti, tj);
+        // The spring's key: the shift between the unwrapped bodies (a wrap keeps it).
+        let image = |k: usize| ctx.images.get(k).copied().unwrap_or([0, 0]);
+        let (im_i, im_j) = (image(tag_i), image(tag_j));
+        let key_shift = [shift[0] + im_i[0] - im_j[0], shift[1] + im_i[1] - im_j[1]];
+        let first_record = chunk.contacts.len();
         match ctx.model {
             Model::Lammps2025 => {
                 let records = if ctx.record {
@@ -140,10 +145,6 @@ pub(super) fn evaluate_one(
                 };
                 let id = |k: usize| ctx.ids.get(k).map_or(k as u64, |&v| v);
                 let (id_i, id_j) = (id(tag_i), id(tag_j));
-                // The spring's key: the shift between the unwrapped bodies (a wrap keeps it).
-                let image = |k: usize| ctx.images.get(k).copied().unwrap_or([0, 0]);
-                let (im_i, im_j) = (image(tag_i), image(tag_j));
-                let key_shift = [shift[0] + im_i[0] - im_j[0], shift[1] + im_i[1] - im_j[1]];
                 let spring = ctx.history.map(|h| SpringInput {
                     // Found under the key it was stored with (a pair through a boundary
                     // has a non-zero shift even when neither body has wrapped).
@@ -174,6 +175,15 @@ pub(super) fn evaluate_one(
                 if let Some(xi) = out.spring {
                     chunk.springs.push(Spring::new(id_i, id_j, key_shift, xi));
                 }
+            }
+        }
+        if key_shift != [0, 0] {
+            for r in &mut chunk.contacts[first_record..] {
+                r.shift = if r.body_a == tag_i {
+                    key_shift
+                } else {
+                    [-key_shift[0], -key_shift[1]]
+                };
             }
         }
     }

@@ -2,6 +2,7 @@
 //! force and torque sums, total energy and the contact list.
 
 mod dispatch;
+mod edit;
 mod layout;
 mod output;
 mod parallel;
@@ -225,34 +226,38 @@ impl ForceField {
         };
         ff.vertex_start.push(0);
         for (k, b) in bodies.iter().enumerate() {
-            let theta = reference_theta.get(k).copied().unwrap_or(0.0);
-            let s = &b.shape;
-            ff.rounded.push(s.rounded_radius);
-            ff.reach.push(s.bounding_radius());
-            ff.body_type.push(b.body_type);
-            ff.reference
-                .extend(s.vertices.iter().map(|&v| rotate_vertex(v, theta)));
-            // LAMMPS measures `er` on the data-file (reference) coordinates.
-            let start = *ff.vertex_start.last().unwrap() as usize;
-            let er = if s.is_disk() {
-                s.rounded_radius
-            } else {
-                ff.reference[start..]
-                    .iter()
-                    .map(|v| v.norm())
-                    .fold(0.0, f64::max)
-            };
-            ff.enclosing.push(er);
-            ff.bound.push(if s.is_disk() {
-                s.rounded_radius
-            } else {
-                er + s.rounded_radius
-            });
-            ff.vertex_start.push(ff.reference.len() as u32);
+            ff.push_slot(b, reference_theta.get(k).copied().unwrap_or(0.0));
         }
-        ff.world.resize(ff.reference.len(), Vector2::zeros());
-        ff.edges.resize(ff.reference.len(), EdgeGeom::default());
         ff
+    }
+
+    /// Appends the static data of `b` (vertices laid out at `theta`) as the last memory slot.
+    pub(super) fn push_slot(&mut self, b: &Body, theta: f64) {
+        let s = &b.shape;
+        let start = self.reference.len();
+        self.rounded.push(s.rounded_radius);
+        self.reach.push(s.bounding_radius());
+        self.body_type.push(b.body_type);
+        self.reference
+            .extend(s.vertices.iter().map(|&v| rotate_vertex(v, theta)));
+        // LAMMPS measures `er` on the data-file (reference) coordinates.
+        let er = if s.is_disk() {
+            s.rounded_radius
+        } else {
+            self.reference[start..]
+                .iter()
+                .map(|v| v.norm())
+                .fold(0.0, f64::max)
+        };
+        self.enclosing.push(er);
+        self.bound.push(if s.is_disk() {
+            s.rounded_radius
+        } else {
+            er + s.rounded_radius
+        });
+        self.vertex_start.push(self.reference.len() as u32);
+        self.world.resize(self.reference.len(), Vector2::zeros());
+        self.edges.resize(self.reference.len(), EdgeGeom::default());
     }
 
     /// Most threads [`Self::set_threads`] starts (larger counts are clamped to it).

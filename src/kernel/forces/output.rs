@@ -73,6 +73,13 @@ impl WorkTally {
         crate::kernel::par::heap_bytes(&self.prev)
     }
 
+    /// Forgets body `k` (removed from the force field: the bodies after it move down).
+    pub fn remove_body(&mut self, k: usize) {
+        if k < self.prev.len() {
+            self.prev.remove(k);
+        }
+    }
+
     /// Remembers the non-conservative loads of an evaluation without adding work (the start).
     pub fn start(&mut self, forces: &Forces) {
         self.prev.clear();

@@ -1,13 +1,14 @@
-//! What makes a collider a DEM grain, its handles, and the contacts the stage reports.
+//! What makes a collider a DEM grain, the handles that name a grain, and its force.
 
+use nalgebra::Vector2;
 
 use super::rapier::dynamics::RigidBodyHandle;
 use super::rapier::geometry::ColliderHandle;
 use super::rapier::math::{Real, Vector};
 
-use crate::kernel::{
-    Body, ContactKind, RoundedPolygon,
-};
+use super::convert::{raw_body, raw_collider};
+use super::stage::DemStage;
+use crate::kernel::{Body, RoundedPolygon};
 use crate::rapier::DemError;
 
 /// What makes a collider a DEM grain: its rounded-polygon shape, mass, moment of inertia and
@@ -25,6 +26,10 @@ pub struct DemCollider {
     /// The body's current angle, if known exactly (for example from a scene file): reported
     /// angles continue from it; must agree with the Rapier rotation.
     pub angle: Option<f64>,
+    /// Where the shape's centroid was in the frame of the shape it was made from
+    /// ([`Self::from_shape`] re-centres on it; zero otherwise): a body placed at
+    /// `p + R·centroid` puts the shape where a body at `p` put the original.
+    pub centroid: Vector2<f64>,
 }
 
 impl DemCollider {
@@ -36,6 +41,7 @@ impl DemCollider {
             izz: None,
             body_type: 1,
             angle: None,
+            centroid: Vector2::zeros(),
         }
     }
 
@@ -57,9 +63,10 @@ impl DemCollider {
         self
     }
 
+    /// The kernel body, every field checked (the fields are public).
     pub(super) fn kernel_body(&self) -> Result<Body, DemError> {
-        // The fields are public: validate the shape again.
         RoundedPolygon::new(self.shape.vertices.clone(), self.shape.rounded_radius)?;
+        self.shape.validate()?;
         let izz = self
             .izz
             .unwrap_or_else(|| self.shape.default_izz(self.mass));
@@ -77,6 +84,7 @@ impl DemCollider {
 
 /// The handles of a registered DEM grain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct DemHandle {
     /// The Rapier body.
     pub body: RigidBodyHandle,
@@ -84,29 +92,70 @@ pub struct DemHandle {
     pub collider: ColliderHandle,
 }
 
-/// One interaction of the last force evaluation, with Rapier handles.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DemContact {
-    /// Kind of interaction.
-    pub kind: ContactKind,
-    /// Collider owning `point1` (the vertex owner for vertex–edge).
-    pub collider1: ColliderHandle,
-    /// The other collider.
-    pub collider2: ColliderHandle,
-    /// Body of `collider1`.
-    pub body1: RigidBodyHandle,
-    /// Body of `collider2`.
-    pub body2: RigidBodyHandle,
-    /// Point on body 1's core (vertex or disk centre).
-    pub point1: Vector,
-    /// Point on body 2's core (vertex, foot point on the edge, or disk centre).
-    pub point2: Vector,
-    /// Surface separation (negative = overlap).
-    pub separation: Real,
-    /// Normal part of the force on body 1 (zero if not applied).
-    pub normal_force: Vector,
-    /// Tangential part of the force on body 1 (zero if not applied).
-    pub tangential_force: Vector,
-    /// Whether the law applied this interaction's force.
-    pub applied: bool,
+/// The force and torque on a grain from the last force evaluation (the DEM law only: gravity
+/// and the user's own forces are not included).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DemForce {
+    /// Force on the grain's centre.
+    pub force: Vector,
+    /// Torque about its centre (+z).
+    pub torque: Real,
+}
+
+/// What names a grain in the stage's queries: its [`RigidBodyHandle`], its DEM
+/// [`ColliderHandle`], its [`DemHandle`], or its registration index (`usize`: the fast path,
+/// but an index shifts when an earlier grain is unregistered; handles do not).
+pub trait GrainKey: Copy {
+    /// The grain's registration index in `stage`, if the key names a registered grain.
+    fn index_in(self, stage: &DemStage) -> Option<usize>;
+    /// The error for a key that names no registered grain.
+    fn not_found(self) -> DemError;
+}
+
+impl GrainKey for usize {
+    fn index_in(self, stage: &DemStage) -> Option<usize> {
+        (self < stage.len()).then_some(self)
+    }
+    fn not_found(self) -> DemError {
+        DemError::UnknownIndex(self)
+    }
+}
+
+impl GrainKey for RigidBodyHandle {
+    fn index_in(self, stage: &DemStage) -> Option<usize> {
+        stage.lookup.get_body(self)
+    }
+    fn not_found(self) -> DemError {
+        DemError::NotAGrain(format!("rigid body {:?}", raw_body(self)))
+    }
+}
+
+impl GrainKey for ColliderHandle {
+    fn index_in(self, stage: &DemStage) -> Option<usize> {
+        stage.lookup.get(self)
+    }
+    fn not_found(self) -> DemError {
+        DemError::NotAGrain(format!("collider {:?}", raw_collider(self)))
+    }
+}
+
+impl GrainKey for DemHandle {
+    fn index_in(self, stage: &DemStage) -> Option<usize> {
+        let k = stage.lookup.get(self.collider)?;
+        (stage.lookup.get_body(self.body) == Some(k)).then_some(k)
+    }
+    fn not_found(self) -> DemError {
+        DemError::NotAGrain(format!(
+            "rigid body {:?} with collider {:?}",
+            raw_body(self.body),
+            raw_collider(self.collider)
+        ))
+    }
+}
+
+impl DemStage {
+    /// The registration index of the grain `key` names, or the error saying it names none.
+    pub(super) fn index_of(&self, key: impl GrainKey) -> Result<usize, DemError> {
+        key.index_in(self).ok_or_else(|| key.not_found())
+    }
 }

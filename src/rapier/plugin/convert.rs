@@ -6,13 +6,9 @@ use nalgebra::Vector2;
 use super::rapier::dynamics::{
     IntegrationParameters, RigidBodyHandle,
 };
-use super::rapier::geometry::{
-    ColliderHandle, SharedShape,
-};
+use super::rapier::geometry::ColliderHandle;
 use super::rapier::math::{Real, Vector};
 
-use crate::kernel::RoundedPolygon;
-use crate::rapier::DemError;
 
 #[inline]
 pub(crate) fn to64(x: Real) -> f64 {
@@ -58,37 +54,4 @@ pub fn configure_integration_parameters(p: &mut IntegrationParameters) {
     p.num_solver_iterations = 1;
     p.max_ccd_substeps = 0;
     p.normalized_max_linear_velocity = Real::MAX;
-}
-
-/// The Rapier collider shape of a rounded polygon: ball, capsule, or round convex polygon
-/// (counter-clockwise, as parry needs), in the body frame.
-pub fn collider_shape(shape: &RoundedPolygon) -> Result<SharedShape, DemError> {
-    let rr = real(shape.rounded_radius);
-    let v = &shape.vertices;
-    match v.len() {
-        0 => Err(DemError::BadShape("empty vertex list".into())),
-        1 => Ok(SharedShape::ball(rr)),
-        2 => Ok(SharedShape::capsule(vec_real(v[0]), vec_real(v[1]), rr)),
-        n => {
-            let mut area2 = 0.0;
-            for k in 0..n {
-                let (a, b) = (v[k], v[(k + 1) % n]);
-                area2 += a.x * b.y - b.x * a.y;
-            }
-            let mut pts: Vec<Vector> = v.iter().map(|&p| vec_real(p)).collect();
-            if area2 < 0.0 {
-                pts.reverse();
-            }
-            let built = if rr > 0.0 {
-                SharedShape::round_convex_polyline(pts, rr)
-            } else {
-                SharedShape::convex_polyline(pts)
-            };
-            built.ok_or_else(|| {
-                DemError::BadShape(format!(
-                    "parry cannot build a convex polygon from these {n} vertices (nearly collinear?)"
-                ))
-            })
-        }
-    }
 }

@@ -1,43 +1,39 @@
-//! The DEM force stage: once per step, the kernel's forces on the grains from the current
-//! Rapier poses and velocities, written as Rapier user forces.
+//! The DEM stage: its law and settings, the registered grains, and the force field it keeps
+//! up to date in place as grains come and go.
 
 use nalgebra::Vector2;
 
-use super::rapier::dynamics::{
-    CCDSolver, ImpulseJointSet, IntegrationParameters, IslandManager,
-    MultibodyJointSet, RigidBodyHandle, RigidBodySet, SoftBodySet,
-};
-use super::rapier::geometry::{
-    BroadPhaseBvh, ColliderHandle, ColliderSet, NarrowPhase,
-};
-use super::rapier::math::{Real, Rotation, Vector};
-use super::rapier::pipeline::{
-    EventHandler, PhysicsHooks,
-    PhysicsPipeline,
-};
+use super::rapier::dynamics::RigidBodyHandle;
+use super::rapier::geometry::{ColliderHandle, ColliderSet};
+use super::rapier::pipeline::PhysicsHooks;
 
-use crate::kernel::{
-    HistoryStore, PeriodicBox,
-    Body, BodyState, CoeffTable, ForceField, FrictionHistory, Model, PairCoeff,
-    PairStyle, Pose, Twist, WorkTally,
-};
-use crate::rapier::{
-    half_turn_crossing, richardson_step, rot_of_rotor, CandidateReport, DemEnergies,
-    DemError, DemRotation, DemSettings,
-};
-use super::collider::*;
-use super::convert::*;
+use super::collider::{DemHandle, GrainKey};
+use super::contact::DemEvent;
+use super::convert::vec64;
+use super::events::EventState;
 use super::hooks::DemHooks;
-use super::registry::{half_angle_nearest, ColliderLookup, Entry};
+use super::registry::{ColliderLookup, Entry};
+use crate::kernel::{
+    Body, CoeffTable, ForceField, FrictionHistory, HistoryStore, Model, PairCoeff, PairStyle,
+    PeriodicBox, Pose, Twist, WorkTally,
+};
+use crate::rapier::{DemError, DemSettings};
 
 /// The DEM force stage: a registry of DEM colliders and, once per step, the kernel's forces on
-/// them from the current poses and velocities, written as Rapier user forces.
+/// them from the current poses and velocities, applied through Rapier on top of the user's
+/// own forces.
 ///
 /// Candidate pairs come from the kernel's own Verlet list over the grains' current centres
 /// (rebuilt whenever a grain moved more than half the skin since the last build, teleports
 /// included), so no pair of the kernel's geometric rule is ever missed; Rapier's narrow-phase
 /// pairs can be checked against it with [`DemStage::check_narrow_phase`]. Pair roles follow the
 /// registration order (i = the lower index), as in the kernel.
+///
+/// Grains are named by [`GrainKey`]s: their rigid-body handle, their DEM collider handle,
+/// their [`DemHandle`], or (the fast path) their registration index, which shifts down when
+/// an earlier grain is unregistered. Registering, unregistering or removing grains and
+/// changing coefficients or settings update the force field in place: every friction spring
+/// of the pairs that remain is kept.
 #[derive(Debug, Clone)]
 pub struct DemStage {
     pub(super) model: Model,
@@ -47,7 +43,8 @@ pub struct DemStage {
     pub(super) entries: Vec<Entry>,
     pub(super) lookup: ColliderLookup,
     pub(super) field: Option<ForceField>,
-    /// Friction springs kept while the force field is rebuilt (keyed by grain ids).
+    /// Friction springs while no force field exists (before the first evaluation, after a
+    /// restore), keyed by grain ids.
     pub(super) kept_springs: HistoryStore,
     /// Id of the next registered grain.
     pub(super) next_id: u64,
@@ -57,13 +54,15 @@ pub struct DemStage {
     pub(super) twists: Vec<Twist>,
     pub(super) history: Option<FrictionHistory>,
     pub(super) evaluated: bool,
-    /// Whether the last evaluation describes the current state (no step since).
+    /// Whether the last evaluation describes the current state (no step or change since).
     pub(super) fresh: bool,
     /// Time since the last evaluation, by which friction-history springs advance at the next.
     pub(super) pending_dt: f64,
     pub(super) steps: u64,
     /// Work of the corrected law's non-conservative forces (w_ja, w_diss).
     pub(super) work: WorkTally,
+    /// The interacting pairs of the last evaluations and their events.
+    pub(super) events: EventState,
 }
 
 impl DemStage {
@@ -83,113 +82,6 @@ impl DemStage {
             CoeffTable::new(1, coeff),
             DemSettings::default(),
         ))
-    }
-
-    /// Work done since the first step by the j_a excess of the cohesive force and by damping
-    /// and friction (corrected law; zero for `lammps-2025`): KE + PE − w_ja − w_diss is
-    /// conserved.
-    pub fn work(&self) -> (f64, f64) {
-        (self.work.w_ja, self.work.w_diss)
-    }
-
-    /// Puts the grains in a periodic box (`None`: open space): DEM pairs across a periodic
-    /// boundary come from the kernel's periodic list (with the roles LAMMPS gives them), and
-    /// after each step a dynamic grain that left the box is teleported back by a period
-    /// (`set_translation`: Rapier updates its broad phase for it, about the cost of a user
-    /// moving a body), its image count kept ([`Self::image`]). Ordinary Rapier colliders do
-    /// not see the images: a collider within reach of a periodic boundary meets grains only on
-    /// its own side ([`Self::periodic_reach_violations`] lists them). The grains already
-    /// registered are wrapped into the box at the next step.
-    pub fn set_periodic_box(&mut self, pbox: Option<PeriodicBox>) {
-        self.periodic = pbox.filter(|b| b.any_periodic());
-        self.invalidate_field();
-    }
-
-    /// The periodic box, if any.
-    pub fn periodic(&self) -> Option<&PeriodicBox> {
-        self.periodic.as_ref()
-    }
-
-    /// The periods grain `k` has been wrapped by since registration (LAMMPS's image flags);
-    /// [0, 0] in open space.
-    pub fn image(&self, k: usize) -> [i32; 2] {
-        self.entries.get(k).map_or([0, 0], |e| e.image)
-    }
-
-    /// Sets the image counts of the grains (registration order; for a world built from a
-    /// scene whose centres were wrapped into the box first).
-    pub fn set_images(&mut self, images: &[[i32; 2]]) {
-        for (e, &im) in self.entries.iter_mut().zip(images) {
-            e.image = im;
-        }
-    }
-
-    /// The ordinary (non-DEM) colliders whose bounding box comes within the grains' reach
-    /// (the largest grain's bounding radius + the cutoff) of a periodic boundary: grains across
-    /// that boundary do not see them. Empty without a periodic box.
-    pub fn periodic_reach_violations(
-        &self,
-        colliders: &ColliderSet,
-    ) -> Vec<ColliderHandle> {
-        let Some(pbox) = self.periodic else {
-            return Vec::new();
-        };
-        let reach = self
-            .entries
-            .iter()
-            .map(|e| e.body.shape.bounding_radius())
-            .fold(0.0, f64::max)
-            + self.style.cutoff;
-        colliders
-            .iter()
-            .filter(|(h, _)| self.lookup.get(*h).is_none())
-            .filter(|(_, c)| {
-                let aabb = c.compute_aabb();
-                let (lo, hi) = (vec64(aabb.mins), vec64(aabb.maxs));
-                (0..2).any(|a| {
-                    pbox.periodic[a]
-                        && (lo[a] < pbox.lo[a] + reach || hi[a] > pbox.hi[a] - reach)
-                })
-            })
-            .map(|(h, _)| h)
-            .collect()
-    }
-
-    /// Teleports every dynamic grain that left the periodic box back into it by a period.
-    fn wrap_grains(&mut self, pbox: &PeriodicBox, bodies: &mut RigidBodySet) {
-        for (k, e) in self.entries.iter_mut().enumerate() {
-            if !e.dynamic {
-                continue;
-            }
-            let Some(rb) = bodies.get_mut(e.handle.body) else {
-                continue;
-            };
-            let mut x = vec64(rb.translation());
-            if pbox.wrap_step(&mut x, &mut e.image) {
-                rb.set_translation(vec_real(x), false);
-                if let Some(f) = self.field.as_mut() {
-                    f.set_image(k, e.image);
-                }
-            }
-        }
-    }
-
-    /// Whether the force field exists (it is built at the first evaluation after a change).
-    #[cfg_attr(not(feature = "cli"), allow(dead_code))]
-    pub(crate) fn has_field(&self) -> bool {
-        self.field.is_some()
-    }
-
-    /// The thread pool of the force stage, once the field exists and if it runs on several
-    /// threads.
-    #[cfg_attr(not(feature = "cli"), allow(dead_code))]
-    pub(crate) fn pool(&self) -> Option<std::sync::Arc<crate::kernel::par::Pool>> {
-        self.field.as_ref().and_then(|f| f.pool())
-    }
-
-    /// The force law.
-    pub fn model(&self) -> Model {
-        self.model
     }
 
     /// [`Self::with_table`] with the style, the coefficients and the settings checked
@@ -234,7 +126,23 @@ impl DemStage {
             pending_dt: 0.0,
             steps: 0,
             work: WorkTally::default(),
+            events: EventState::default(),
         }
+    }
+
+    /// The force law.
+    pub fn model(&self) -> Model {
+        self.model
+    }
+
+    /// The pair-style parameters.
+    pub fn style(&self) -> &PairStyle {
+        &self.style
+    }
+
+    /// The per type pair coefficients.
+    pub fn coeffs(&self) -> &CoeffTable {
+        &self.coeffs
     }
 
     /// The settings.
@@ -242,10 +150,27 @@ impl DemStage {
         &self.settings
     }
 
-    /// Changes the settings (takes effect at the next step).
-    pub fn set_settings(&mut self, settings: DemSettings) {
+    /// Changes the settings, checked ([`DemSettings::validate`]); takes effect at the next
+    /// evaluation, springs kept. `dem_group` is applied at registration, so it can only change
+    /// while no grain is registered ([`DemError::GroupChange`]). A refused change changes
+    /// nothing.
+    pub fn set_settings(&mut self, settings: DemSettings) -> Result<(), DemError> {
+        settings.validate()?;
+        if settings.dem_group != self.settings.dem_group && !self.entries.is_empty() {
+            return Err(DemError::GroupChange);
+        }
+        let skin_changed = settings.verlet_skin != self.settings.verlet_skin;
         self.settings = settings;
-        self.invalidate_field();
+        let skin = self.skin();
+        if let Some(f) = self.field.as_mut() {
+            f.record_contacts = settings.record_contacts;
+            f.set_threads(settings.threads);
+            if skin_changed {
+                f.set_skin(skin)?;
+            }
+        }
+        self.fresh = false;
+        Ok(())
     }
 
     /// Sets the friction history (`lammps-develop`, `fraige`; ignored by the 2025 law), checked
@@ -258,18 +183,26 @@ impl DemStage {
         if let Some(h) = &history {
             h.validate_for(self.model)?;
         }
+        if let Some(f) = self.field.as_mut() {
+            f.set_history(history.clone())?;
+        }
         self.history = history;
-        self.invalidate_field();
+        self.fresh = false;
         Ok(())
     }
 
     /// Sets the coefficients of the type pair (i, j), any types >= 1 (the table grows by one
     /// entry, not by the largest type squared); refuses type 0 and values out of range
-    /// ([`DemError::Coeff`]), changing nothing.
+    /// ([`DemError::Coeff`]), changing nothing. Springs are kept.
     pub fn set_pair_coeff(&mut self, i: u32, j: u32, coeff: PairCoeff) -> Result<(), DemError> {
-        self.coeffs.reserve_types(i.max(j) as usize);
-        self.coeffs.try_set(i, j, coeff)?;
-        self.invalidate_field();
+        let mut table = self.coeffs.clone();
+        table.reserve_types(i.max(j) as usize);
+        table.try_set(i, j, coeff)?;
+        if let Some(f) = self.field.as_mut() {
+            f.set_coeffs(table.clone())?;
+        }
+        self.coeffs = table;
+        self.fresh = false;
         Ok(())
     }
 
@@ -288,24 +221,65 @@ impl DemStage {
         self.steps
     }
 
-    /// Handles of the grain with registration index `k`.
-    pub fn handle(&self, k: usize) -> Option<DemHandle> {
-        self.entries.get(k).map(|e| e.handle)
+    /// Whether `key` names a registered grain.
+    pub fn contains(&self, key: impl GrainKey) -> bool {
+        key.index_in(self).is_some()
     }
 
-    /// Registration index of a DEM collider.
+    /// The handles of the grain `key` names (with an index: the grain registered `k`-th
+    /// among those still registered).
+    pub fn handle(&self, key: impl GrainKey) -> Option<DemHandle> {
+        key.index_in(self).map(|k| self.entries[k].handle)
+    }
+
+    /// The handles of every grain, in registration order.
+    pub fn handles(&self) -> impl ExactSizeIterator<Item = DemHandle> + '_ {
+        self.entries.iter().map(|e| e.handle)
+    }
+
+    /// Registration index of a DEM collider (indices shift when an earlier grain goes).
     pub fn index_of_collider(&self, collider: ColliderHandle) -> Option<usize> {
         self.lookup.get(collider)
     }
 
-    /// Registration index of a DEM body.
+    /// Registration index of a DEM body (indices shift when an earlier grain goes).
     pub fn index_of_body(&self, body: RigidBodyHandle) -> Option<usize> {
         self.lookup.get_body(body)
     }
 
-    /// The kernel body (shape, mass, izz, type) of grain `k`.
-    pub fn body(&self, k: usize) -> Option<&Body> {
-        self.entries.get(k).map(|e| &e.body)
+    /// The kernel body (shape, mass, izz, type) of the grain `key` names.
+    pub fn body(&self, key: impl GrainKey) -> Option<&Body> {
+        key.index_in(self).map(|k| &self.entries[k].body)
+    }
+
+    /// The stable id of the grain `key` names: the key of its friction springs, kept while
+    /// the grain stays registered whatever else is registered or removed.
+    pub fn grain_id(&self, key: impl GrainKey) -> Option<u64> {
+        key.index_in(self).map(|k| self.entries[k].id)
+    }
+
+    /// The friction springs of the last evaluation, keyed by grain ids ([`Self::grain_id`]).
+    pub fn springs(&self) -> &HistoryStore {
+        self.field
+            .as_ref()
+            .map_or(&self.kept_springs, |f| f.springs())
+    }
+
+    /// Work done since the first step by the j_a excess of the cohesive force and by damping
+    /// and friction (corrected law; zero for `lammps-2025`): KE + PE − w_ja − w_diss is
+    /// conserved.
+    pub fn work(&self) -> (f64, f64) {
+        (self.work.w_ja, self.work.w_diss)
+    }
+
+    /// The events of the pairs of grains found by the last step (or by
+    /// [`Self::emit_events`]): pairs that started or stopped interacting, and pairs whose
+    /// force passed their colliders' contact-force-event threshold. Like Rapier's own events,
+    /// they are produced for pairs with at least one collider whose `ActiveEvents` asks for
+    /// them (`COLLISION_EVENTS` for started/stopped, `CONTACT_FORCE_EVENTS` for forces); they
+    /// need `DemSettings::record_contacts` (on by default).
+    pub fn events(&self) -> &[DemEvent] {
+        &self.events.events
     }
 
     /// Hooks for `PhysicsPipeline::step` when stepping by hand
@@ -317,7 +291,8 @@ impl DemStage {
         }
     }
 
-    /// Hooks that chain the user's own hooks for every pair that is not DEM–DEM.
+    /// Hooks that chain `inner` (the user's own hooks, or another stage's) for every pair
+    /// that is not a pair of this stage's grains.
     pub fn hooks_with<'a>(&'a self, inner: &'a dyn PhysicsHooks) -> DemHooks<'a> {
         DemHooks {
             lookup: &self.lookup,
@@ -325,25 +300,101 @@ impl DemStage {
         }
     }
 
-
-    /// Drops the force field (it is rebuilt at the next evaluation), keeping its springs.
-    pub(super) fn invalidate_field(&mut self) {
-        if let Some(f) = self.field.take() {
-            self.kept_springs = f.springs().clone();
+    /// Puts the grains in a periodic box (`None`: open space): DEM pairs across a periodic
+    /// boundary come from the kernel's periodic list (with the roles LAMMPS gives them), and
+    /// after each step a dynamic grain that left the box is teleported back by a period
+    /// (`set_translation`: Rapier updates its broad phase for it, about the cost of a user
+    /// moving a body), its image count kept ([`Self::image`]). Ordinary Rapier colliders do
+    /// not see the images: a collider within reach of a periodic boundary meets grains only on
+    /// its own side ([`Self::periodic_reach_violations`] lists them). The grains already
+    /// registered are wrapped into the box at the next step.
+    pub fn set_periodic_box(&mut self, pbox: Option<PeriodicBox>) {
+        self.periodic = pbox.filter(|b| b.any_periodic());
+        if let Some(f) = self.field.as_mut() {
+            f.set_periodic(self.periodic);
         }
+        self.fresh = false;
     }
 
-    /// The friction springs of the last evaluation, keyed by grain ids ([`Self::grain_id`]).
-    pub fn springs(&self) -> &HistoryStore {
-        self.field.as_ref().map_or(&self.kept_springs, |f| f.springs())
+    /// The periodic box, if any.
+    pub fn periodic(&self) -> Option<&PeriodicBox> {
+        self.periodic.as_ref()
     }
 
-    /// The stable id of the grain with registration index `k`: the key of its friction
-    /// springs, kept while the grain stays registered whatever is registered or removed.
-    pub fn grain_id(&self, k: usize) -> Option<u64> {
-        self.entries.get(k).map(|e| e.id)
+    /// The periods the grain `key` names has been wrapped by since registration (LAMMPS's
+    /// image flags); [0, 0] in open space or for a key that names no grain.
+    pub fn image(&self, key: impl GrainKey) -> [i32; 2] {
+        key.index_in(self).map_or([0, 0], |k| self.entries[k].image)
     }
 
+    /// Sets the image counts of the grains (registration order; for a world built from a
+    /// scene whose centres were wrapped into the box first).
+    pub fn set_images(&mut self, images: &[[i32; 2]]) {
+        for (k, (e, &im)) in self.entries.iter_mut().zip(images).enumerate() {
+            e.image = im;
+            if let Some(f) = self.field.as_mut() {
+                f.set_image(k, im);
+            }
+        }
+        self.fresh = false;
+    }
+
+    /// The ordinary (non-DEM) colliders whose bounding box comes within the grains' reach
+    /// (the largest grain's bounding radius + the cutoff) of a periodic boundary: grains across
+    /// that boundary do not see them. Empty without a periodic box.
+    pub fn periodic_reach_violations(&self, colliders: &ColliderSet) -> Vec<ColliderHandle> {
+        let Some(pbox) = self.periodic else {
+            return Vec::new();
+        };
+        let reach = self
+            .entries
+            .iter()
+            .map(|e| e.body.shape.bounding_radius())
+            .fold(0.0, f64::max)
+            + self.style.cutoff;
+        colliders
+            .iter()
+            .filter(|(h, _)| self.lookup.get(*h).is_none())
+            .filter(|(_, c)| {
+                let aabb = c.compute_aabb();
+                let (lo, hi) = (vec64(aabb.mins), vec64(aabb.maxs));
+                (0..2).any(|a| {
+                    pbox.periodic[a] && (lo[a] < pbox.lo[a] + reach || hi[a] > pbox.hi[a] - reach)
+                })
+            })
+            .map(|(h, _)| h)
+            .collect()
+    }
+
+    /// Whether the force field exists (it is built at the first evaluation).
+    #[cfg_attr(not(feature = "cli"), allow(dead_code))]
+    pub(crate) fn has_field(&self) -> bool {
+        self.field.is_some()
+    }
+
+    /// The thread pool of the force stage, once the field exists and if it runs on several
+    /// threads.
+    #[cfg_attr(not(feature = "cli"), allow(dead_code))]
+    pub(crate) fn pool(&self) -> Option<std::sync::Arc<crate::kernel::par::Pool>> {
+        self.field.as_ref().and_then(|f| f.pool())
+    }
+
+    /// The Verlet skin: the setting, or 0.2 × the mean bounding radius of the grains.
+    fn skin(&self) -> f64 {
+        self.settings.verlet_skin.unwrap_or_else(|| {
+            let n = self.entries.len().max(1) as f64;
+            let mean = self
+                .entries
+                .iter()
+                .map(|e| e.body.shape.bounding_radius())
+                .sum::<f64>()
+                / n;
+            (0.2 * mean).max(1e-3 * self.style.cutoff.max(1.0))
+        })
+    }
+
+    /// Builds the force field of the registered grains (at the first evaluation, or after a
+    /// restore); afterwards it is updated in place.
     pub(super) fn ensure_field(&mut self) -> Result<(), DemError> {
         if self.field.is_some() {
             return Ok(());
@@ -351,22 +402,13 @@ impl DemStage {
         self.settings.validate()?;
         let bodies: Vec<Body> = self.entries.iter().map(|e| e.body.clone()).collect();
         let thetas: Vec<f64> = self.entries.iter().map(|e| e.theta0).collect();
-        let skin = self.settings.verlet_skin.unwrap_or_else(|| {
-            let n = bodies.len().max(1) as f64;
-            let mean = bodies
-                .iter()
-                .map(|b| b.shape.bounding_radius())
-                .sum::<f64>()
-                / n;
-            (0.2 * mean).max(1e-3 * self.style.cutoff.max(1.0))
-        });
         let mut field = ForceField::try_new(
             self.model,
             self.style,
             self.coeffs.clone(),
             &bodies,
             &thetas,
-            skin,
+            self.skin(),
         )?;
         field.record_contacts = self.settings.record_contacts;
         // The stage reports candidate pairs by grain index: keep the memory order.
@@ -391,449 +433,63 @@ impl DemStage {
         Ok(())
     }
 
-    /// Computes the kernel forces of the current Rapier state (poses and velocities) without
-    /// applying them; [`Self::forces`], [`Self::contacts`] and [`Self::state`] then describe
-    /// that state.
-    ///
-    /// Evaluating the same state again (no step, no change in Rapier since) reuses the last
-    /// result, so friction-history springs advance exactly once per step.
-    pub fn evaluate(&mut self, bodies: &RigidBodySet) -> Result<(), DemError> {
-        self.ensure_field()?;
-        let mut same = self.fresh;
-        for (k, e) in self.entries.iter_mut().enumerate() {
-            let rb = bodies
-                .get(e.handle.body)
-                .ok_or(DemError::MissingBody(raw_body(e.handle.body)))?;
-            e.dynamic = rb.is_dynamic();
-            e.enabled = rb.is_enabled();
-            e.body.fixed = !e.dynamic;
-            let z = *rb.rotation();
-            if (z.re, z.im) != e.written {
-                // Rapier's rotation is authoritative (Rapier's rule, a kinematic body, or
-                // a rotation the user set): the rotation since registration is z·conj(z0).
-                let (c, s) = (to64(z.re), to64(z.im));
-                let r = Vector2::new(c * e.z0.x + s * e.z0.y, s * e.z0.x - c * e.z0.y);
-                let r = r * (1.0 / r.norm_squared().sqrt());
-                let old = e.rotor;
-                e.rotor = half_angle_nearest(r, old);
-                e.turns += half_turn_crossing(old, e.rotor);
-                e.rot = r;
-                e.written = (z.re, z.im);
-            }
-            let pose = Pose {
-                center: vec64(rb.translation()),
-                rot: e.rot,
-            };
-            let twist = if rb.is_fixed() {
-                Twist::default()
-            } else {
-                Twist {
-                    velocity: vec64(rb.linvel()),
-                    omega: to64(rb.angvel()),
-                }
-            };
-            let finite2 = |v: Vector2<f64>| v.x.is_finite() && v.y.is_finite();
-            let bad = if !finite2(pose.center) {
-                Some("position")
-            } else if !finite2(pose.rot) {
-                Some("rotation")
-            } else if !finite2(twist.velocity) {
-                Some("velocity")
-            } else if !twist.omega.is_finite() {
-                Some("angular velocity")
-            } else {
-                None
-            };
-            if let Some(what) = bad {
-                self.fresh = false;
-                return Err(DemError::NonFinite {
-                    index: k,
-                    body: raw_body(e.handle.body),
-                    what,
-                    step: self.steps,
-                });
-            }
-            same &= self.poses[k] == pose && self.twists[k] == twist;
-            self.poses[k] = pose;
-            self.twists[k] = twist;
+    /// Drops the force field, keeping its springs (it is built again at the next evaluation).
+    pub(super) fn drop_field(&mut self) {
+        if let Some(f) = self.field.take() {
+            self.kept_springs = f.springs().clone();
         }
-        if same {
-            return Ok(());
-        }
-        if let Some(field) = self.field.as_mut() {
-            field.history_dt = self.pending_dt;
-            let f = field.compute(&self.poses, &self.twists);
-            let bad = f.force.iter().zip(&f.torque).enumerate().find_map(|(k, (v, t))| {
-                if !(v.x.is_finite() && v.y.is_finite()) {
-                    Some((k, "force"))
-                } else if !t.is_finite() {
-                    Some((k, "torque"))
-                } else {
-                    None
-                }
-            });
-            if let Some((index, what)) = bad {
-                // Nothing is applied: the next evaluation computes again.
-                self.fresh = false;
-                self.evaluated = false;
-                return Err(DemError::NonFinite {
-                    index,
-                    body: raw_body(self.entries[index].handle.body),
-                    what,
-                    step: self.steps,
-                });
-            }
-            // Rapier's velocities are the half-step ones, v(n−½), as the tallies need.
-            if self.pending_dt > 0.0 {
-                let entries = &self.entries;
-                self.work.advance(field.forces(), &self.twists, self.pending_dt, |k| {
-                    entries.get(k).is_some_and(|e| e.dynamic)
-                });
-            } else {
-                self.work.start(field.forces());
-            }
-        }
-        self.pending_dt = 0.0;
-        self.evaluated = true;
-        self.fresh = true;
-        Ok(())
-    }
-
-    /// The force stage of one step: evaluates the forces of the current state and writes them
-    /// as the user force and torque of every dynamic grain (replacing what was there). The
-    /// first step of a grain applies half its force (and cancels half of Rapier's gravity), the
-    /// half-kick start of velocity Verlet.
-    pub fn prepare_step(
-        &mut self,
-        bodies: &mut RigidBodySet,
-        gravity: Vector,
-    ) -> Result<(), DemError> {
-        check_gravity(gravity)?;
-        self.evaluate(bodies)?;
-        let Some(field) = self.field.as_ref() else {
-            return Ok(());
-        };
-        let f = field.forces();
-        for (k, e) in self.entries.iter_mut().enumerate() {
-            if !e.dynamic {
-                continue;
-            }
-            let Some(rb) = bodies.get_mut(e.handle.body) else {
-                return Err(DemError::MissingBody(raw_body(e.handle.body)));
-            };
-            let (mut force, mut torque) = (f.force[k], f.torque[k]);
-            if !e.started {
-                let g = vec64(gravity) * (e.body.mass * to64(rb.gravity_scale()));
-                force = force * 0.5 - g * 0.5;
-                torque *= 0.5;
-                e.started = true;
-            }
-            rb.reset_forces(false);
-            rb.reset_torques(false);
-            rb.add_force(vec_real(force), false);
-            rb.add_torque(real(torque), false);
-        }
-        Ok(())
-    }
-
-    /// After `PhysicsPipeline::step`: with [`DemRotation::Richardson`], replaces Rapier's
-    /// rotation of every dynamic grain by the LAMMPS Richardson update with the step's angular
-    /// velocity; tracks the continuous angles.
-    pub fn finish_step(&mut self, bodies: &mut RigidBodySet, dt: Real) -> Result<(), DemError> {
-        let dt = check_dt(dt)?;
-        let richardson = self.settings.rotation == DemRotation::Richardson;
-        let mut quarantined = None;
-        for (k, e) in self.entries.iter_mut().enumerate() {
-            // Rapier rolls back and disables a body whose state went non-finite in the step
-            // (its quarantine): the run blew up.
-            if let Some(rb) = bodies.get(e.handle.body) {
-                if e.dynamic && e.enabled && !rb.is_enabled() && quarantined.is_none() {
-                    quarantined = Some(k);
-                }
-            }
-            if !(e.dynamic && richardson) {
-                if !bodies.contains(e.handle.body) {
-                    return Err(DemError::MissingBody(raw_body(e.handle.body)));
-                }
-                continue;
-            }
-            let Some(rb) = bodies.get_mut(e.handle.body) else {
-                return Err(DemError::MissingBody(raw_body(e.handle.body)));
-            };
-            let omega = to64(rb.angvel());
-            let old = e.rotor;
-            e.rotor = richardson_step(old, omega * dt * 0.5);
-            e.turns += half_turn_crossing(old, e.rotor);
-            e.rot = rot_of_rotor(e.rotor);
-            let (c0, s0) = (e.z0.x, e.z0.y);
-            let (c, s) = (e.rot.x, e.rot.y);
-            let z = Rotation::from_cos_sin_unchecked(real(c0 * c - s0 * s), real(s0 * c + c0 * s));
-            e.written = (z.re, z.im);
-            rb.set_rotation(z, false);
-        }
-        if let Some(pbox) = self.periodic {
-            self.wrap_grains(&pbox, bodies);
-        }
-        self.steps += 1;
         self.fresh = false;
-        self.pending_dt = dt;
-        match quarantined {
-            None => Ok(()),
-            Some(index) => Err(DemError::NonFinite {
-                index,
-                body: raw_body(self.entries[index].handle.body),
-                what: "state (Rapier rolled the grain back and disabled it)",
-                step: self.steps,
-            }),
+    }
+
+    /// Adds a registered grain at the end of the registry (and of the force field).
+    pub(super) fn push_entry(&mut self, e: Entry) {
+        let k = self.entries.len();
+        // Checked at registration: the body and its angle are valid, so this cannot fail.
+        let failed = self
+            .field
+            .as_mut()
+            .is_some_and(|f| f.push_body(&e.body, e.theta0, e.id).is_err());
+        if failed {
+            self.drop_field();
         }
-    }
-
-    /// One DEM step through Rapier: force stage, `PhysicsPipeline::step` with the DEM hooks
-    /// (chaining `hooks`), and the rotation update. Replaces the user's `pipeline.step` call.
-    #[allow(clippy::too_many_arguments)]
-    pub fn step(
-        &mut self,
-        pipeline: &mut PhysicsPipeline,
-        gravity: Vector,
-        params: &IntegrationParameters,
-        islands: &mut IslandManager,
-        broad_phase: &mut BroadPhaseBvh,
-        narrow_phase: &mut NarrowPhase,
-        bodies: &mut RigidBodySet,
-        colliders: &mut ColliderSet,
-        impulse_joints: &mut ImpulseJointSet,
-        multibody_joints: &mut MultibodyJointSet,
-        soft_bodies: &mut SoftBodySet,
-        ccd_solver: &mut CCDSolver,
-        hooks: &dyn PhysicsHooks,
-        events: &dyn EventHandler,
-    ) -> Result<(), DemError> {
-        check_dt(params.dt)?;
-        // On a DEM pool, the whole step runs on it, the other workers polling through
-        // Rapier's serial step (see `SceneWorld::steps_timed`).
-        let pool = self.field.as_ref().and_then(|f| f.pool());
-        crate::kernel::par::in_pool_awake(pool.as_deref(), || {
-            self.prepare_step(bodies, gravity)?;
-            let dem_hooks = DemHooks {
-                lookup: &self.lookup,
-                inner: hooks,
-            };
-            pipeline.step(
-                gravity,
-                params,
-                islands,
-                broad_phase,
-                narrow_phase,
-                bodies,
-                colliders,
-                impulse_joints,
-                multibody_joints,
-                soft_bodies,
-                ccd_solver,
-                &dem_hooks,
-                events,
-            );
-            self.finish_step(bodies, params.dt)
-        })
-    }
-
-    /// Pair forces and torques of the last evaluation (after a step: the forces that step
-    /// applied), grains in registration order; `None` before the first evaluation.
-    pub fn forces(&self) -> Option<&crate::kernel::Forces> {
-        self.field
-            .as_ref()
-            .filter(|_| self.evaluated)
-            .map(|f| f.forces())
-    }
-
-    /// Pair energy of the last evaluation.
-    pub fn pair_energy(&self) -> f64 {
-        self.forces().map_or(0.0, |f| f.energy)
-    }
-
-    /// Candidate pairs of the last evaluation, (i, j) registration indices with i < j.
-    pub fn candidate_pairs(&self) -> &[(u32, u32)] {
-        self.field.as_ref().map_or(&[], |f| f.neighbors().pairs())
-    }
-
-    /// How many times the candidate list was rebuilt.
-    pub fn candidate_rebuilds(&self) -> u64 {
-        self.field.as_ref().map_or(0, |f| f.neighbors().builds())
-    }
-
-    /// The interactions of the last evaluation (empty unless `record_contacts` is on).
-    pub fn contacts(&self) -> impl Iterator<Item = DemContact> + '_ {
-        let records = self.forces().map_or(&[][..], |f| &f.contacts[..]);
-        records.iter().filter_map(move |c| {
-            let a = self.entries.get(c.body_a)?.handle;
-            let b = self.entries.get(c.body_b)?.handle;
-            Some(DemContact {
-                kind: c.kind,
-                collider1: a.collider,
-                collider2: b.collider,
-                body1: a.body,
-                body2: b.body,
-                point1: vec_real(c.point_a),
-                point2: vec_real(c.point_b),
-                separation: real(c.separation),
-                normal_force: vec_real(c.force_normal),
-                tangential_force: vec_real(c.force_tangential),
-                applied: c.applied,
-            })
-        })
-    }
-
-    /// The kernel contact records of the last evaluation (body indices = registration order).
-    pub fn contact_records(&self) -> &[crate::kernel::ContactRecord] {
-        self.forces().map_or(&[], |f| &f.contacts)
-    }
-
-    /// State of grain `k` as LAMMPS reports it: centre, continuous angle, and velocities
-    /// synchronised to the full step, v(n) = u(n) + ½dt·F(n)/m (likewise ω), with F(n) from
-    /// the last [`Self::evaluate`] (call it first) plus gravity. Before a grain's first step
-    /// the velocities are Rapier's as given.
-    pub fn state(
-        &self,
-        k: usize,
-        bodies: &RigidBodySet,
-        gravity: Vector,
-        dt: Real,
-    ) -> Result<BodyState, DemError> {
-        let e = self.entries.get(k).ok_or(DemError::UnknownIndex(k))?;
-        check_dt(dt)?;
-        check_gravity(gravity)?;
-        let rb = bodies
-            .get(e.handle.body)
-            .ok_or(DemError::MissingBody(raw_body(e.handle.body)))?;
-        let mut velocity = vec64(rb.linvel());
-        let mut omega = to64(rb.angvel());
-        if rb.is_fixed() {
-            velocity = Vector2::zeros();
-            omega = 0.0;
-        } else if e.dynamic && e.started {
-            let f = self
-                .forces()
-                .filter(|_| self.fresh)
-                .ok_or(DemError::NotEvaluated)?;
-            let half = 0.5 * to64(dt);
-            let g = vec64(gravity) * (e.body.mass * to64(rb.gravity_scale()));
-            velocity += (f.force[k] + g) * (half / e.body.mass);
-            omega += f.torque[k] * (half / e.body.izz);
+        self.lookup.insert(k, e.handle);
+        self.entries.push(e);
+        if self.field.is_some() {
+            self.poses.push(Pose::at(Vector2::zeros()));
+            self.twists.push(Twist::default());
         }
-        Ok(BodyState {
-            center: vec64(rb.translation()),
-            theta: e.theta0 + e.phi(),
-            velocity,
-            omega,
-        })
+        self.fresh = false;
     }
 
-    /// Synchronised states of all grains into `out` (cleared first; reuses its capacity), from
-    /// the last [`Self::evaluate`].
-    pub fn states_into(
-        &self,
-        bodies: &RigidBodySet,
-        gravity: Vector,
-        dt: Real,
-        out: &mut Vec<BodyState>,
-    ) -> Result<(), DemError> {
-        out.clear();
-        for k in 0..self.entries.len() {
-            out.push(self.state(k, bodies, gravity, dt)?);
+    /// Takes grain `k` out of the registry and the force field (the others keep their order,
+    /// springs and tallies); its interacting pairs end with a `removed` event.
+    pub(super) fn remove_entry(&mut self, k: usize) -> Entry {
+        let e = self.entries.remove(k);
+        self.lookup.rebuild(&self.entries);
+        // `k` is a registration index, so this cannot fail.
+        let failed = self.field.as_mut().is_some_and(|f| f.remove_body(k).is_err());
+        if failed {
+            self.drop_field();
         }
-        Ok(())
-    }
-
-    /// Energies of the current state: evaluates the forces, then sums the kinetic energy of
-    /// the dynamic grains with synchronised velocities.
-    pub fn energies(
-        &mut self,
-        bodies: &RigidBodySet,
-        gravity: Vector,
-        dt: Real,
-    ) -> Result<DemEnergies, DemError> {
-        check_dt(dt)?;
-        check_gravity(gravity)?;
-        self.evaluate(bodies)?;
-        let mut e = DemEnergies {
-            pair: self.pair_energy(),
-            ..DemEnergies::default()
-        };
-        for k in 0..self.entries.len() {
-            let b = &self.entries[k].body;
-            if b.fixed {
-                continue;
-            }
-            let s = self.state(k, bodies, gravity, dt)?;
-            e.translational += 0.5 * b.mass * s.velocity.norm_squared();
-            e.rotational += 0.5 * b.izz * s.omega * s.omega;
+        for v in [&mut self.poses as &mut dyn VecRemove, &mut self.twists] {
+            v.remove_at(k);
         }
-        Ok(e)
-    }
-
-    /// Checks Rapier's narrow-phase pairs against the kernel: every pair with an interaction in
-    /// the last evaluation, and at least one dynamic grain, should be a Rapier contact pair
-    /// (Rapier never pairs two non-dynamic bodies). Needs `record_contacts`, and
-    /// `DemSettings::dem_group: None` (with the DEM collision group Rapier lists no grain pair
-    /// at all, by design).
-    pub fn check_narrow_phase(&self, narrow_phase: &NarrowPhase) -> CandidateReport {
-        let mut rapier_pairs: Vec<(u32, u32)> = narrow_phase
-            .contact_pairs()
-            .filter_map(|p| {
-                let a = self.lookup.get(p.collider1)? as u32;
-                let b = self.lookup.get(p.collider2)? as u32;
-                Some((a.min(b), a.max(b)))
-            })
-            .collect();
-        rapier_pairs.sort_unstable();
-        rapier_pairs.dedup();
-        let mut interacting: Vec<(u32, u32)> = self
-            .contact_records()
-            .iter()
-            .filter(|c| c.separation <= self.style.cutoff)
-            .filter(|c| {
-                let dynamic = |k: usize| self.entries.get(k).is_some_and(|e| e.dynamic);
-                dynamic(c.body_a) || dynamic(c.body_b)
-            })
-            .map(|c| {
-                let (a, b) = (c.body_a as u32, c.body_b as u32);
-                (a.min(b), a.max(b))
-            })
-            .collect();
-        interacting.sort_unstable();
-        interacting.dedup();
-        let missing = interacting
-            .iter()
-            .filter(|p| rapier_pairs.binary_search(p).is_err())
-            .count();
-        CandidateReport {
-            kernel_candidates: self.candidate_pairs().len(),
-            interacting: interacting.len(),
-            rapier_pairs: rapier_pairs.len(),
-            missing_in_rapier: missing,
-        }
+        self.work.remove_body(k);
+        self.events.grain_removed(e.id);
+        self.fresh = false;
+        e
     }
 }
 
-/// dt as f64, if finite and > 0.
-fn check_dt(dt: Real) -> Result<f64, DemError> {
-    let dt = to64(dt);
-    if dt.is_finite() && dt > 0.0 {
-        Ok(dt)
-    } else {
-        Err(DemError::BadTimeStep(dt))
-    }
+/// `Vec::remove` when the index exists (the pose and twist caches may be shorter).
+trait VecRemove {
+    fn remove_at(&mut self, k: usize);
 }
 
-fn check_gravity(gravity: Vector) -> Result<(), DemError> {
-    for g in [gravity.x, gravity.y] {
-        if !g.is_finite() {
-            return Err(DemError::Param(crate::kernel::ParamError {
-                name: "gravity",
-                value: to64(g),
-                rule: "finite",
-            }));
+impl<T> VecRemove for Vec<T> {
+    fn remove_at(&mut self, k: usize) {
+        if k < self.len() {
+            self.remove(k);
         }
     }
-    Ok(())
 }
