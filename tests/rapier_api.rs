@@ -45,7 +45,9 @@ fn grains_are_named_by_handles() {
         assert_eq!(f.force, by_index);
     }
     assert!(by_index.y > 50.0, "the floor pushes the ball: {by_index:?}");
-    let s_h = dem.state(ball.body, &w.bodies, w.gravity, w.params.dt).unwrap();
+    let s_h = dem
+        .state(ball.body, &w.bodies, w.gravity, w.params.dt)
+        .unwrap();
     let s_k = dem.state(k, &w.bodies, w.gravity, w.params.dt).unwrap();
     assert_eq!(s_h, s_k);
 
@@ -57,17 +59,33 @@ fn grains_are_named_by_handles() {
     assert_eq!(c.kind, ContactKind::VertexEdge);
     assert_eq!((c.body1, c.body2), (ball.body, floor.body));
     assert_eq!((c.collider1, c.collider2), (ball.collider, floor.collider));
-    assert!((c.normal - Vector::new(0.0, 1.0)).length() < 1e-12, "{:?}", c.normal);
+    assert!(
+        (c.normal - Vector::new(0.0, 1.0)).length() < 1e-12,
+        "{:?}",
+        c.normal
+    );
     let y = w.bodies[ball.body].translation().y;
     let midway = 0.5 * ((y - 0.5) + 0.05);
-    assert!((c.point.y - midway).abs() < 1e-14, "{} vs {midway}", c.point.y);
+    assert!(
+        (c.point.y - midway).abs() < 1e-14,
+        "{} vs {midway}",
+        c.point.y
+    );
     assert!((c.point.x - w.bodies[ball.body].translation().x).abs() < 1e-14);
-    let id = DemContactId::new(dem.grain_id(floor).unwrap(), dem.grain_id(ball).unwrap(), [0, 0]);
+    let id = DemContactId::new(
+        dem.grain_id(floor).unwrap(),
+        dem.grain_id(ball).unwrap(),
+        [0, 0],
+    );
     assert_eq!(c.id, id);
-    assert!(dem.springs().lookup(id.grain1, id.grain2).is_some(), "the id is the spring's key");
+    assert!(
+        dem.springs().lookup(id.grain1, id.grain2).is_some(),
+        "the id is the spring's key"
+    );
 
     // Unregistering the far grain shifts the ball's index; the handles and the id do not move.
-    dem.unregister(&mut w.bodies, &mut w.colliders, far.body).unwrap();
+    dem.unregister(&mut w.bodies, &mut w.colliders, far.body)
+        .unwrap();
     assert_eq!(dem.index_of_body(ball.body), Some(1));
     w.step(&mut dem).unwrap();
     dem.evaluate(&w.bodies).unwrap();
@@ -104,7 +122,11 @@ fn a_user_force_is_integrated_like_gravity() {
     let mut worst: f64 = 0.0;
     for n in 1..=200 {
         w.step(&mut dem).unwrap();
-        assert_eq!(w.bodies[g.body].user_force(), force, "kept as the user set it");
+        assert_eq!(
+            w.bodies[g.body].user_force(),
+            force,
+            "kept as the user set it"
+        );
         assert_eq!(w.bodies[g.body].user_torque(), 0.25);
         dem.evaluate(&w.bodies).unwrap();
         let t = n as f64 * 1e-2;
@@ -138,9 +160,15 @@ fn a_grain_pressed_by_a_user_force_rests_at_the_closed_form_overlap() {
     let y = w.bodies[ball.body].translation().y;
     let overlap = 0.55 - y;
     let expected = (m * g + push) / k_n;
-    eprintln!("overlap {overlap:.12} vs (mg + F)/k_n = {expected:.12}: {:.2e}", (overlap - expected).abs());
+    eprintln!(
+        "overlap {overlap:.12} vs (mg + F)/k_n = {expected:.12}: {:.2e}",
+        (overlap - expected).abs()
+    );
     // The issue asks for 1e-9; measured 1.6e-16.
-    assert!((overlap - expected).abs() < 2e-14, "{overlap} vs {expected}");
+    assert!(
+        (overlap - expected).abs() < 2e-14,
+        "{overlap} vs {expected}"
+    );
     // Without the user force the overlap is m·g/k_n: the force did act.
     assert!(overlap > 3.0 * m * g / k_n);
 }
@@ -195,7 +223,11 @@ fn remove_body_removes_grain_body_and_colliders() {
 fn unregister_gives_back_what_registration_changed() {
     let mut w = World::new(1e-3, Vector::ZERO);
     let mut dem = stage(20.0, 0.0);
-    let groups = InteractionGroups::new(Group::GROUP_2 | Group::GROUP_31, Group::ALL, InteractionTestMode::And);
+    let groups = InteractionGroups::new(
+        Group::GROUP_2 | Group::GROUP_31,
+        Group::ALL,
+        InteractionTestMode::And,
+    );
     let body = w.bodies.insert(
         RigidBodyBuilder::dynamic()
             .ccd_enabled(true)
@@ -222,7 +254,8 @@ fn unregister_gives_back_what_registration_changed() {
     assert_ne!(w.colliders[collider].collision_groups(), groups);
     assert!(!w.bodies[body].is_ccd_enabled());
     w.step(&mut dem).unwrap();
-    dem.unregister(&mut w.bodies, &mut w.colliders, body).unwrap();
+    dem.unregister(&mut w.bodies, &mut w.colliders, body)
+        .unwrap();
     let (rb, co) = (&w.bodies[body], &w.colliders[collider]);
     assert_eq!(co.collision_groups(), groups);
     assert_eq!(co.active_hooks(), ActiveHooks::MODIFY_SOLVER_CONTACTS);
@@ -231,7 +264,11 @@ fn unregister_gives_back_what_registration_changed() {
     assert_eq!(rb.soft_ccd_prediction(), 0.3);
     assert_eq!((rb.linear_damping(), rb.angular_damping()), (0.4, 0.6));
     assert_eq!(rb.activation().normalized_linear_threshold, 0.123);
-    assert!((rb.mass() - before_mass).abs() < 1e-12, "{} vs {before_mass}", rb.mass());
+    assert!(
+        (rb.mass() - before_mass).abs() < 1e-12,
+        "{} vs {before_mass}",
+        rb.mass()
+    );
 
     // A grain whose collider the stage created becomes an ordinary body of the same mass, and
     // two such former grains collide in Rapier again.
@@ -292,7 +329,12 @@ fn refused_registrations_change_nothing() {
         .insert_with_parent(ColliderBuilder::ball(0.2).density(1.0), body, &mut w.bodies);
     let before = count(&w, &dem);
     let e = dem
-        .attach(&mut w.bodies, &mut w.colliders, body, DemCollider::new(sq.clone(), 1.0))
+        .attach(
+            &mut w.bodies,
+            &mut w.colliders,
+            body,
+            DemCollider::new(sq.clone(), 1.0),
+        )
         .unwrap_err();
     assert!(matches!(e, DemError::MassiveCollider { .. }), "{e}");
     assert_eq!(count(&w, &dem), before);
@@ -306,7 +348,12 @@ fn refused_registrations_change_nothing() {
     );
     let before = count(&w, &dem);
     let e = dem
-        .register_collider(&mut w.bodies, &mut w.colliders, off, DemCollider::new(sq.clone(), 1.0))
+        .register_collider(
+            &mut w.bodies,
+            &mut w.colliders,
+            off,
+            DemCollider::new(sq.clone(), 1.0),
+        )
         .unwrap_err();
     assert!(
         matches!(&e, DemError::ShapeMismatch { detail, .. } if detail.contains("centroid")),
@@ -319,7 +366,12 @@ fn refused_registrations_change_nothing() {
     );
     let before2 = count(&w, &dem);
     let e = dem
-        .register_collider(&mut w.bodies, &mut w.colliders, other, DemCollider::new(sq.clone(), 1.0))
+        .register_collider(
+            &mut w.bodies,
+            &mut w.colliders,
+            other,
+            DemCollider::new(sq.clone(), 1.0),
+        )
         .unwrap_err();
     assert!(matches!(e, DemError::ShapeMismatch { .. }), "{e}");
     assert_eq!(count(&w, &dem).2, before.2);
@@ -339,8 +391,15 @@ fn a_type_pair_without_coefficients_uses_the_default() {
     let force_between = |t_a: u32, t_b: u32| {
         let mut w = World::new(1e-3, Vector::ZERO);
         let mut dem = stage(0.0, 0.0);
-        dem.set_pair_coeff(2, 2, PairCoeff { k_n: 5e4, k_na: 0.0 })
-            .unwrap();
+        dem.set_pair_coeff(
+            2,
+            2,
+            PairCoeff {
+                k_n: 5e4,
+                k_na: 0.0,
+            },
+        )
+        .unwrap();
         for (t, x) in [(t_a, 0.0), (t_b, 0.98)] {
             dem.insert_body(
                 &mut w.bodies,
@@ -360,13 +419,30 @@ fn a_type_pair_without_coefficients_uses_the_default() {
     assert!((force_between(2, 2) - -5e4 * 0.02).abs() < 1e-9);
     let mut dem = stage(0.0, 0.0);
     assert!(matches!(
-        dem.set_pair_coeff(0, 1, PairCoeff { k_n: 1.0, k_na: 0.0 }),
+        dem.set_pair_coeff(
+            0,
+            1,
+            PairCoeff {
+                k_n: 1.0,
+                k_na: 0.0
+            }
+        ),
         Err(DemError::Coeff(_))
     ));
     assert!(dem
-        .set_pair_coeff(1, 2, PairCoeff { k_n: -1.0, k_na: 0.0 })
+        .set_pair_coeff(
+            1,
+            2,
+            PairCoeff {
+                k_n: -1.0,
+                k_na: 0.0
+            }
+        )
         .is_err());
 }
+
+/// A parry shape and the rounded polygon it should become: vertices, radius, centroid.
+type ShapeCase = (SharedShape, Vec<[f64; 2]>, f64, [f64; 2]);
 
 /// Grains from the shapes Rapier users have: each parry shape converts to its rounded
 /// polygon, re-centred on its centroid; the conversion back (`collider_shape`) gives the same
@@ -374,7 +450,8 @@ fn a_type_pair_without_coefficients_uses_the_default() {
 #[test]
 fn grains_from_parry_shapes() {
     let v = |x: f64, y: f64| Vector::new(x, y);
-    let cases: Vec<(SharedShape, Vec<[f64; 2]>, f64, [f64; 2])> = vec![
+    // (shape, expected vertices, rounded radius, centroid)
+    let cases: Vec<ShapeCase> = vec![
         (SharedShape::ball(0.4), vec![[0.0, 0.0]], 0.4, [0.0, 0.0]),
         (
             SharedShape::cuboid(0.5, 0.25),
@@ -394,7 +471,12 @@ fn grains_from_parry_shapes() {
             0.2,
             [1.5, 1.0],
         ),
-        (SharedShape::segment(v(-1.0, 0.0), v(1.0, 2.0)), vec![[-1.0, -1.0], [1.0, 1.0]], 0.0, [0.0, 1.0]),
+        (
+            SharedShape::segment(v(-1.0, 0.0), v(1.0, 2.0)),
+            vec![[-1.0, -1.0], [1.0, 1.0]],
+            0.0,
+            [0.0, 1.0],
+        ),
         (
             SharedShape::convex_polyline(vec![v(0.0, 0.0), v(3.0, 0.0), v(0.0, 3.0)]).unwrap(),
             vec![[-1.0, -1.0], [2.0, -1.0], [-1.0, 2.0]],
@@ -420,10 +502,17 @@ fn grains_from_parry_shapes() {
         let name = format!("{:?}", shape.shape_type());
         assert_eq!(g.shape.vertices.len(), vertices.len(), "{name}");
         for (p, q) in g.shape.vertices.iter().zip(&vertices) {
-            assert!((p.x - q[0]).abs() < 1e-12 && (p.y - q[1]).abs() < 1e-12, "{name}: {p:?} vs {q:?}");
+            assert!(
+                (p.x - q[0]).abs() < 1e-12 && (p.y - q[1]).abs() < 1e-12,
+                "{name}: {p:?} vs {q:?}"
+            );
         }
         assert_eq!(g.shape.rounded_radius, rounded, "{name}");
-        assert!((g.centroid.x - centroid[0]).abs() < 1e-12 && (g.centroid.y - centroid[1]).abs() < 1e-12, "{name}");
+        assert!(
+            (g.centroid.x - centroid[0]).abs() < 1e-12
+                && (g.centroid.y - centroid[1]).abs() < 1e-12,
+            "{name}"
+        );
         assert_eq!((g.mass, g.body_type), (2.0, 1));
         // Back through the one conversion: the same polygon.
         let again = DemCollider::from_shape(&collider_shape(&g.shape).unwrap(), 2.0).unwrap();
@@ -470,8 +559,12 @@ fn a_grain_from_a_parry_shape_steps_as_the_polygon() {
         dem.evaluate(&w.bodies).unwrap();
         dem.state(h, &w.bodies, w.gravity, w.params.dt).unwrap()
     };
-    let from_parry = run(DemCollider::from_shape(&SharedShape::round_cuboid(0.4, 0.2, 0.05), 1.5).unwrap());
-    let direct = run(DemCollider::new(RoundedPolygon::rectangle(0.8, 0.4, 0.05).unwrap(), 1.5));
+    let from_parry =
+        run(DemCollider::from_shape(&SharedShape::round_cuboid(0.4, 0.2, 0.05), 1.5).unwrap());
+    let direct = run(DemCollider::new(
+        RoundedPolygon::rectangle(0.8, 0.4, 0.05).unwrap(),
+        1.5,
+    ));
     assert_eq!(from_parry, direct);
     assert!(from_parry.center.y < 0.5, "it landed");
 }

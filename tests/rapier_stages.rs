@@ -73,8 +73,15 @@ fn springs_survive_grains_added_and_removed_out_of_reach() {
                 }
                 if n == 1000 {
                     // Another type pair's coefficients: the pile's springs stay.
-                    dem.set_pair_coeff(2, 2, PairCoeff { k_n: 5e3, k_na: 1.0 })
-                        .unwrap();
+                    dem.set_pair_coeff(
+                        2,
+                        2,
+                        PairCoeff {
+                            k_n: 5e3,
+                            k_na: 1.0,
+                        },
+                    )
+                    .unwrap();
                 }
                 if n == 1200 {
                     dem.remove_body(
@@ -106,7 +113,11 @@ fn springs_survive_grains_added_and_removed_out_of_reach() {
     let (alone, springs_alone, n_alone) = run(false);
     let (with, springs_with, n_with) = run(true);
     assert_eq!(n_alone, 7);
-    assert_eq!(n_with, 1 + 5 + 15 - 2, "the floor, the pile, 15 poured, 2 of them unregistered");
+    assert_eq!(
+        n_with,
+        1 + 5 + 15 - 2,
+        "the floor, the pile, 15 poured, 2 of them unregistered"
+    );
     let mut worst = 0.0f64;
     for (a, b) in alone.iter().zip(&with) {
         worst = worst
@@ -127,7 +138,10 @@ fn springs_survive_grains_added_and_removed_out_of_reach() {
     eprintln!("pile vs pile with pouring: state {worst:.2e}, springs {spring_diff:.2e}; {held} springs hold it, largest speed {speed:.2e}");
     assert!(held >= 7, "the pile's contacts hold springs ({held})");
     assert!(speed < 1e-2, "the pile rests ({speed})");
-    assert!(worst <= 1e-12 && spring_diff <= 1e-12, "{worst:e} {spring_diff:e}");
+    assert!(
+        worst <= 1e-12 && spring_diff <= 1e-12,
+        "{worst:e} {spring_diff:e}"
+    );
 }
 
 /// Two stages in one world, each with its own collision bit: each stage's grains interact
@@ -247,7 +261,13 @@ fn dem_pairs_produce_contact_events() {
         w.step_with(&mut dem, &handler).unwrap();
         let mut this = None;
         for e in dem.events() {
-            if let DemEvent::Force { pair, total_force_magnitude, started, .. } = *e {
+            if let DemEvent::Force {
+                pair,
+                total_force_magnitude,
+                started,
+                ..
+            } = *e
+            {
                 assert_eq!((pair.body1, pair.body2), (floor.body, ball.body));
                 assert!(this.is_none(), "one force event per pair and step");
                 this = Some((total_force_magnitude, started));
@@ -266,7 +286,10 @@ fn dem_pairs_produce_contact_events() {
             CollisionEvent::Stopped(..) => "stopped",
         })
         .collect();
-    eprintln!("events: {kinds:?}; {} force events", forces.iter().flatten().count());
+    eprintln!(
+        "events: {kinds:?}; {} force events",
+        forces.iter().flatten().count()
+    );
     assert!(kinds.len() >= 3, "it bounces and lands again: {kinds:?}");
     assert!(kinds.iter().step_by(2).all(|k| *k == "started"));
     assert!(kinds.iter().skip(1).step_by(2).all(|k| *k == "stopped"));
@@ -288,7 +311,9 @@ fn dem_pairs_produce_contact_events() {
         .count();
     assert!(landings >= 2, "{landings}");
     // The quiet disk rests on the floor too, but neither of its colliders asked for events.
-    assert!(got.iter().all(|e| e.collider1() != quiet.collider && e.collider2() != quiet.collider));
+    assert!(got
+        .iter()
+        .all(|e| e.collider1() != quiet.collider && e.collider2() != quiet.collider));
     // Removal ends the pair.
     handler.0.lock().unwrap().clear();
     dem.remove_body(

@@ -10,7 +10,7 @@
 use nalgebra::Vector2;
 
 /// A tangential spring kept across steps.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Spring {
     /// Stable ids of the two bodies, lower first.
     pub ids: (u64, u64),

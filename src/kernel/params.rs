@@ -365,7 +365,7 @@ impl CoeffTable {
 ///
 /// The stiffnesses must be finite and >= 0 ([`Self::validate`]; 0 is valid: the spring then
 /// never pulls).
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct FrictionHistory {
     /// Tangential stiffness (≥ 0) of every type pair without an entry in `per_type`; `None` =
     /// 2/7·k_n of the pair (LAMMPS's default). As in LAMMPS, a type pair given its own

@@ -8,7 +8,7 @@
 use nalgebra::Vector2;
 
 /// A box with periodic axes.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PeriodicBox {
     /// Lower corner.
     pub lo: Vector2<f64>,

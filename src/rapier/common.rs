@@ -152,7 +152,7 @@ impl DemSettings {
 }
 
 /// How the orientation of dynamic DEM bodies advances.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub enum DemRotation {
     /// After each Rapier step the rotation is set by LAMMPS's Richardson rule with the step's
     /// angular velocity (kernel `RotationRule::Richardson`): equals LAMMPS to round-off.
@@ -164,7 +164,7 @@ pub enum DemRotation {
 }
 
 /// Settings of a DEM stage.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DemSettings {
     /// Rotation rule of dynamic grains.
     pub rotation: DemRotation,

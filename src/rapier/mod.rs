@@ -1,6 +1,6 @@
 //! The Rapier 0.36 plugin: DEM rounded polygons inside an ordinary Rapier 2D world.
 //!
-//! One source (`stage.rs`) is compiled once per precision, as Rapier builds `rapier2d` and
+//! One source (the files in `plugin/`) is compiled once per precision, as Rapier builds `rapier2d` and
 //! `rapier2d-f64` from one tree: [`f64`](mod@f64) (feature `f64`, `rapier2d-f64`) and [`f32`](mod@f32) (feature
 //! `f32`, `rapier2d`). The features are additive; the kernel stays f64 in both.
 //!
@@ -14,9 +14,9 @@
 //!   DEM collider with an ordinary collider keep Rapier's normal contact (or go to the user's
 //!   own hooks, chained with [`f64::DemStage::hooks_with`]).
 //! - Once per step the stage reads the current poses and velocities of the DEM bodies,
-//!   computes the kernel forces and writes them as user forces and torques (`reset_forces`,
-//!   `add_force`, `add_torque`: the stage owns the user force of DEM bodies). Then Rapier
-//!   steps. With one solver substep Rapier's integration is semi-implicit Euler, which with
+//!   computes the kernel forces and adds them to the user's own forces and torques for the
+//!   step (the user's are given back after it: `user_force()` reads what the user set). Then
+//!   Rapier steps. With one solver substep Rapier's integration is semi-implicit Euler, which with
 //!   the half-kick start is exactly LAMMPS's velocity-Verlet position sequence.
 //! - Candidate pairs come from the kernel's own Verlet list over the grains' current centres,
 //!   rebuilt whenever a grain has moved more than half the skin since the last build (a
@@ -46,27 +46,14 @@
 //! test, compiled with the `f64` feature).
 //!
 //! # Settings and why
-//! | setting | value | why |
-//! |---|---|---|
-//! | `IntegrationParameters::num_solver_iterations` | 1 | one substep = semi-implicit Euler, v ← v + dt·F/m then x ← x + dt·v: the LAMMPS position sequence (4 substeps differ by O(dt²), 5.9e-3 measured) |
-//! | `IntegrationParameters::max_ccd_substeps` | 0 | CCD off world-wide (Rapier otherwise sweeps fast bodies against fixed colliders and clamps their motion) |
-//! | `IntegrationParameters::normalized_max_linear_velocity` | `Real::MAX` | no speed cap (default 400·length_unit) |
-//! | body `allow_fast_rotation` | true | no per-step rotation cap (π/4 per step by default) |
-//! | body `can_sleep` | false (thresholds −1) | a sleeping grain would get no force |
-//! | body CCD, soft CCD | off, 0 | as above |
-//! | body linear/angular damping | 0 | the law's damping is the only dissipation |
-//! | collider density | 0 | Rapier's mass of a round shape ignores the border radius |
-//! | body additional mass properties | `MassProperties::new(0, m, izz)` | explicit mass and inertia, centre of mass at the body-frame origin |
-//! | collider contact skin | 0 | DEM pairs never reach the solver; a skin would leave a gap in contacts with ordinary colliders |
-//! | DEM–DEM pairs (walls included) | `filter_contact_pair` → `None` | no Rapier response and no manifold (3× cheaper than `Some(SolverFlags::empty())`); the pair stays in `contact_pairs()` |
-//! | DEM–ordinary pairs | Rapier's contact (or the user's hooks) | grains rest on, push and are pushed by ordinary bodies |
-//! | user force / torque of grains | reset, then the DEM force each step | `add_force` persists until `reset_forces`; the stage owns these two |
-//! | first step of a grain | ½F(0), ½ of Rapier's gravity cancelled | velocity-Verlet half-kick start: u(1) = v(½) |
-//! | reported velocity | u(n) + ½dt·F(n)/m, ω likewise | LAMMPS's synchronised full-step velocity |
-//! | rotation | `DemRotation::Richardson` (default): set after each step by LAMMPS's Richardson rule | equals LAMMPS to round-off; `DemRotation::Rapier` keeps Rapier's own atan(ω·dt) rule (= kernel `RotationRule::Linearized`) and is cheaper |
-//! | gravity | Rapier gravity | Rapier adds m·g·gravity_scale to the force, as the kernel adds m·g |
-//! | candidate pairs | the kernel's Verlet list over the grains' centres (skin 0.2 × mean bounding radius), rebuilt when a grain moved more than half the skin | never misses a pair of the kernel's rule; Rapier's own pairs are one step old and are only cross-checked (`check_narrow_phase`) |
-//! | fixed / kinematic bodies with DEM colliders | walls | the kernel uses their Rapier velocity and gives them no force |
+//! Every Rapier setting the stage changes, with its reason, is in the table "What the plugin
+//! sets, and why" of the crate's README; [`f64::DemStage::unregister`] gives each back.
+//!
+//! # Modules
+//! `stage` (the law, settings and registry), `registry` (registration, unregistration,
+//! removal), `step` (the force stage of a step), `query` (forces, contacts, states),
+//! `events` (DEM pair events), `shape` (the conversion to and from parry shapes), `snapshot`
+//! (serde, feature `serde`), `hooks`, `contact`, `collider`, `convert`.
 
 mod common;
 #[cfg(any(feature = "f64", feature = "f32"))]
@@ -94,6 +81,9 @@ macro_rules! plugin_modules {
         mod registry;
         #[path = "plugin/shape.rs"]
         pub mod shape;
+        #[cfg(feature = "serde")]
+        #[path = "plugin/snapshot.rs"]
+        mod snapshot;
         #[path = "plugin/stage.rs"]
         mod stage;
         #[path = "plugin/step.rs"]

@@ -43,7 +43,11 @@ impl World {
     }
 
     /// One step through the stage, with the user's event handler.
-    pub fn step_with(&mut self, dem: &mut DemStage, events: &dyn EventHandler) -> Result<(), DemError> {
+    pub fn step_with(
+        &mut self,
+        dem: &mut DemStage,
+        events: &dyn EventHandler,
+    ) -> Result<(), DemError> {
         dem.step(
             &mut self.pipeline,
             self.gravity,
@@ -68,7 +72,13 @@ impl World {
     }
 
     /// A grain of `shape` and mass `m` at `at`, dynamic.
-    pub fn grain(&mut self, dem: &mut DemStage, shape: RoundedPolygon, m: f64, at: Vector) -> DemHandle {
+    pub fn grain(
+        &mut self,
+        dem: &mut DemStage,
+        shape: RoundedPolygon,
+        m: f64,
+        at: Vector,
+    ) -> DemHandle {
         dem.insert_body(
             &mut self.bodies,
             &mut self.colliders,
@@ -104,12 +114,8 @@ pub fn style(c_n: f64) -> PairStyle {
 
 /// A `fraige` stage (the default law) with friction history.
 pub fn stage(c_n: f64, k_na: f64) -> DemStage {
-    let mut dem = DemStage::with_model(
-        Model::Fraige,
-        style(c_n),
-        PairCoeff { k_n: 1e4, k_na },
-    )
-    .unwrap();
+    let mut dem =
+        DemStage::with_model(Model::Fraige, style(c_n), PairCoeff { k_n: 1e4, k_na }).unwrap();
     dem.set_friction_history(Some(FrictionHistory::default()))
         .unwrap();
     dem

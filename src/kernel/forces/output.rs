@@ -58,7 +58,7 @@ impl Forces {
 /// w += ½·dt·(F(n) + F(n+1))·v(n+½) (torques with ω), so that KE + PE − w_ja − w_diss is
 /// conserved. Feed it every force evaluation after the first with the half-step velocities
 /// the evaluation used.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WorkTally {
     /// Work of the j_a excess of the cohesive force.
     pub w_ja: f64,
