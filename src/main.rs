@@ -70,6 +70,8 @@ enum Command {
         engine: EngineArg,
         #[command(flatten)]
         lammps: LammpsArgs,
+        #[command(flatten)]
+        long: LongRunArgs,
     },
     /// Convert a LAMMPS data file (atom_style body rounded/polygon) to a scene (stdout or -o).
     #[command(name = "import-lammps")]
@@ -136,6 +138,35 @@ enum Command {
     },
 }
 
+/// Threads, checkpoints and resume of `run` and `record`.
+#[derive(clap::Args)]
+struct LongRunArgs {
+    /// Threads of the pair loop (default 1; the output is bitwise the same for any count).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Write a checkpoint to FILE (atomically: FILE.tmp, then renamed) every K steps.
+    #[arg(long, value_name = "FILE", requires = "checkpoint_every")]
+    checkpoint: Option<String>,
+    /// Steps between checkpoints (with --checkpoint).
+    #[arg(long, value_name = "K", requires = "checkpoint")]
+    checkpoint_every: Option<u64>,
+    /// Go on from this checkpoint of the same run (same scene, engine, steps, dt): the output
+    /// is the uninterrupted run's, byte for byte.
+    #[arg(long, value_name = "FILE")]
+    resume: Option<String>,
+}
+
+impl From<LongRunArgs> for cli::LongRun {
+    fn from(a: LongRunArgs) -> Self {
+        Self {
+            threads: a.threads,
+            checkpoint: a.checkpoint,
+            checkpoint_every: a.checkpoint_every,
+            resume: a.resume,
+        }
+    }
+}
+
 /// The parameters of a LAMMPS data file given where a scene is expected.
 #[derive(clap::Args)]
 struct LammpsArgs {
@@ -167,7 +198,8 @@ fn main() -> ExitCode {
             scene,
             engine,
             lammps,
-        } => cli::run(&scene, engine.into(), &lammps.inputs(None)),
+            long,
+        } => cli::run(&scene, engine.into(), &lammps.inputs(None), &long.into()),
         Command::ImportLammps {
             data,
             lammps,

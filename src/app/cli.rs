@@ -1,8 +1,11 @@
 //! The verbs of the command-line tool, as library functions returning their JSON output.
 
+use super::checkpoint::{CheckpointError, Checkpointing, RunIdentity};
 use super::import::{load_scene, scene_json, ImportError, LammpsInputs};
-use super::run::{first_non_finite_force, forces_of, try_run_kernel, Engine};
-use super::scene::{Scene, SceneError};
+use super::run::{
+    first_non_finite_force, forces_of, run_kernel_checkpointed, Engine, KernelRun, RunFailure,
+};
+use super::scene::{RunSpec, Scene, SceneError};
 use crate::kernel::{KernelError, RotationRule};
 
 /// An error of a CLI verb.
@@ -34,6 +37,9 @@ pub enum CliError {
         /// Underlying error.
         source: std::io::Error,
     },
+    /// A checkpoint cannot be written or read, or is of another run.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
     /// Recording failed (feature `rerun`).
     #[cfg(feature = "rerun")]
     #[error(transparent)]
@@ -113,39 +119,155 @@ pub fn sequence(path: &str) -> Result<String, CliError> {
     Ok(serde_json::to_string(&out).expect("plain data serialises"))
 }
 
-/// `rapier-dem run SCENE.json --engine ...` (or a LAMMPS data file with `--in`/`--params`).
-pub fn run(path: &str, engine: Engine, inputs: &LammpsInputs) -> Result<String, CliError> {
+/// The long-run options of `run` and `record`: threads, checkpoints and resume.
+#[derive(Debug, Clone, Default)]
+pub struct LongRun {
+    /// Threads of the pair loop (`None`: 1; results are bitwise the same for any count).
+    pub threads: Option<usize>,
+    /// `--checkpoint FILE`: where to write checkpoints.
+    pub checkpoint: Option<String>,
+    /// `--checkpoint-every K`: write one every K steps.
+    pub checkpoint_every: Option<u64>,
+    /// `--resume FILE`: the checkpoint to go on from.
+    pub resume: Option<String>,
+}
+
+/// The identity of a run (see [`RunIdentity`]): the bytes of the scene (or data file) and of
+/// its LAMMPS inputs, the engine, steps, dt and snapshot interval.
+fn run_identity(path: &str, inputs: &LammpsInputs, engine: &str, spec: &RunSpec) -> u64 {
+    let mut id = RunIdentity::default();
+    id.add_file("scene", path);
+    if let Some(input) = &inputs.input {
+        id.add_file("in", input);
+    }
+    if let Some(p) = &inputs.params {
+        if p.trim_start().starts_with('{') {
+            id.add("params", p.as_bytes());
+        } else {
+            id.add_file("params", p);
+        }
+    }
+    if let Some(m) = &inputs.model {
+        id.add("model", m.as_bytes());
+    }
+    id.add("engine", engine.as_bytes())
+        .add("steps", &spec.steps.to_le_bytes())
+        .add("dt", &spec.dt.to_bits().to_le_bytes())
+        .add("snapshot_every", &spec.snapshot_every.to_le_bytes());
+    id.digest()
+}
+
+/// The checkpointing of a run from its options (checked: `--checkpoint` and
+/// `--checkpoint-every` go together, K ≥ 1; the resumed checkpoint must be this run's).
+fn checkpointing(long: &LongRun, digest: u64, engine: &str) -> Result<Checkpointing, CliError> {
+    let every = match (&long.checkpoint, long.checkpoint_every) {
+        (None, None) => 0,
+        (Some(_), Some(k)) if k >= 1 => k,
+        (Some(_), Some(k)) => {
+            return Err(CliError::Usage(format!(
+                "--checkpoint-every must be >= 1, got {k}"
+            )))
+        }
+        (Some(_), None) => {
+            return Err(CliError::Usage(
+                "--checkpoint FILE needs --checkpoint-every K".into(),
+            ))
+        }
+        (None, Some(_)) => {
+            return Err(CliError::Usage(
+                "--checkpoint-every K needs --checkpoint FILE".into(),
+            ))
+        }
+    };
+    if long.threads == Some(0) {
+        return Err(CliError::Usage("--threads must be >= 1".into()));
+    }
+    let resume = match &long.resume {
+        None => None,
+        Some(file) => Some(super::checkpoint::read(
+            std::path::Path::new(file),
+            digest,
+            engine,
+        )?),
+    };
+    Ok(Checkpointing {
+        path: long.checkpoint.as_ref().map(std::path::PathBuf::from),
+        every,
+        resume,
+        digest,
+    })
+}
+
+fn engine_name(engine: Engine) -> &'static str {
+    match engine {
+        Engine::Kernel => "kernel",
+        Engine::Rapier => "rapier",
+        Engine::RapierF32 => "rapier-f32",
+    }
+}
+
+/// A run's failure as a CLI error naming the file (and the body of a blow-up).
+fn run_failure(path: &str, e: RunFailure) -> CliError {
+    match e {
+        RunFailure::Kernel(e) => blow_up(path, e),
+        #[cfg(any(feature = "f64", feature = "f32"))]
+        RunFailure::Rapier(e) => rapier_error(path, e),
+        RunFailure::Checkpoint(e) => CliError::Checkpoint(e),
+        RunFailure::Resume(m) => CliError::Usage(format!("{path}: cannot resume: {m}")),
+    }
+}
+
+/// `rapier-dem run SCENE.json --engine ... [--threads N] [--checkpoint FILE
+/// --checkpoint-every K] [--resume FILE]` (or a LAMMPS data file with `--in`/`--params`).
+pub fn run(
+    path: &str,
+    engine: Engine,
+    inputs: &LammpsInputs,
+    long: &LongRun,
+) -> Result<String, CliError> {
     let scene = load_input(path, inputs, true)?;
     let spec = scene.run_spec(path)?;
-    let out =
-        match engine {
-            Engine::Kernel => try_run_kernel(
-                &scene,
-                spec.steps,
-                spec.dt,
-                spec.snapshot_every,
-                RotationRule::Richardson,
-            )
-            .map_err(|e| blow_up(path, e))?,
-            #[cfg(feature = "f64")]
-            Engine::Rapier => crate::app::rapier_f64::run_scene(&scene, spec)
-                .map_err(|e| rapier_error(path, e))?,
-            #[cfg(not(feature = "f64"))]
-            Engine::Rapier => {
-                return Err(CliError::EngineUnavailable(
-                    "rapier (build with feature f64)",
-                ))
-            }
-            #[cfg(feature = "f32")]
-            Engine::RapierF32 => crate::app::rapier_f32::run_scene(&scene, spec)
-                .map_err(|e| rapier_error(path, e))?,
-            #[cfg(not(feature = "f32"))]
-            Engine::RapierF32 => {
-                return Err(CliError::EngineUnavailable(
-                    "rapier-f32 (build with feature f32)",
-                ))
-            }
-        };
+    let name = engine_name(engine);
+    let ck = checkpointing(long, run_identity(path, inputs, name, &spec), name)?;
+    let threads = long.threads.unwrap_or(1);
+    #[cfg(any(feature = "f64", feature = "f32"))]
+    let settings = crate::rapier::DemSettings {
+        threads,
+        ..Default::default()
+    };
+    let out = match engine {
+        Engine::Kernel => run_kernel_checkpointed(
+            &scene,
+            spec,
+            KernelRun {
+                rotation: RotationRule::Richardson,
+                checked: true,
+                threads,
+            },
+            &ck,
+        ),
+        #[cfg(feature = "f64")]
+        Engine::Rapier => {
+            crate::app::rapier_f64::run_scene_checkpointed(&scene, spec, settings, &ck, name)
+        }
+        #[cfg(not(feature = "f64"))]
+        Engine::Rapier => {
+            return Err(CliError::EngineUnavailable(
+                "rapier (build with feature f64)",
+            ))
+        }
+        #[cfg(feature = "f32")]
+        Engine::RapierF32 => {
+            crate::app::rapier_f32::run_scene_checkpointed(&scene, spec, settings, &ck, name)
+        }
+        #[cfg(not(feature = "f32"))]
+        Engine::RapierF32 => {
+            return Err(CliError::EngineUnavailable(
+                "rapier-f32 (build with feature f32)",
+            ))
+        }
+    }
+    .map_err(|e| run_failure(path, e))?;
     check_finite(
         "run",
         out.snapshots.iter().flat_map(|s| {

@@ -2,6 +2,7 @@
 //! Rapier run and its snapshots, LAMMPS export, and the verbs of the command-line tool. Nothing
 //! below this layer (kernel, plugin, recorder) depends on it.
 
+pub mod checkpoint;
 pub mod cli;
 pub mod export;
 pub mod import;

@@ -8,4 +8,4 @@ use rapier2d_f64 as rapier;
 #[path = "world.rs"]
 mod world;
 
-pub use world::{run_scene, run_scene_with, SceneWorld};
+pub use world::{run_scene, run_scene_checkpointed, run_scene_with, SceneWorld};

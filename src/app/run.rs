@@ -3,7 +3,8 @@
 
 use serde::Serialize;
 
-use super::scene::Scene;
+use super::checkpoint::{CheckpointError, Checkpointing, EngineState};
+use super::scene::{RunSpec, Scene};
 use crate::kernel::{KernelError, RotationRule, Simulation};
 
 /// Which integrator a run uses.
@@ -170,20 +171,109 @@ fn kernel_snapshots(
     rotation: RotationRule,
     checked: bool,
 ) -> Result<RunOutput, KernelError> {
-    let mut sim = scene.simulation(dt, rotation);
-    let mut snapshots = vec![snapshot(&sim)];
-    let every = every.max(1);
-    let mut n = 0;
-    while n < steps {
-        // Up to the next snapshot (every `every` steps, and the last step).
-        let stretch = (every - n % every).min(steps - n);
-        if checked {
-            sim.try_steps(stretch)?;
-        } else {
-            sim.steps(stretch);
+    let spec = RunSpec {
+        steps,
+        dt,
+        snapshot_every: every,
+    };
+    let run = KernelRun {
+        rotation,
+        checked,
+        threads: 1,
+    };
+    run_kernel_checkpointed(scene, spec, run, &Checkpointing::none()).map_err(|e| match e {
+        RunFailure::Kernel(e) => e,
+        // Not reached without checkpoints; kept typed rather than a panic.
+        e => KernelError::Checkpoint(e.to_string()),
+    })
+}
+
+/// How [`run_kernel_checkpointed`] integrates.
+#[derive(Debug, Clone, Copy)]
+pub struct KernelRun {
+    /// Orientation rule.
+    pub rotation: RotationRule,
+    /// Stop at a blow-up ([`Simulation::try_steps`]) rather than run on.
+    pub checked: bool,
+    /// Threads of the pair loop (results are the same for any count).
+    pub threads: usize,
+}
+
+/// Why a run stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum RunFailure {
+    /// The kernel refused the scene or the run blew up.
+    #[error(transparent)]
+    Kernel(#[from] KernelError),
+    /// The Rapier engine failed.
+    #[cfg(any(feature = "f64", feature = "f32"))]
+    #[error(transparent)]
+    Rapier(#[from] crate::rapier::DemError),
+    /// A checkpoint could not be written or read.
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    /// The checkpoint cannot be resumed (it does not fit this run).
+    #[error("cannot resume: {0}")]
+    Resume(String),
+}
+
+impl RunFailure {
+    /// A [`RunFailure::Resume`].
+    pub fn resume(detail: impl std::fmt::Display) -> Self {
+        Self::Resume(detail.to_string())
+    }
+}
+
+/// The kernel run of a scene with its snapshots, writing checkpoints and resuming from one as
+/// `ck` says: stretches of steps end at every snapshot and every checkpoint (a stretch is bit
+/// for bit the same steps as single steps, so the checkpoints change nothing); the checkpoint
+/// of step n is written before that step's snapshot, which a resumed run takes first.
+pub fn run_kernel_checkpointed(
+    scene: &Scene,
+    spec: RunSpec,
+    run: KernelRun,
+    ck: &Checkpointing,
+) -> Result<RunOutput, RunFailure> {
+    let mut sim = scene.simulation(spec.dt, run.rotation);
+    sim.field.set_threads(run.threads);
+    let (mut snapshots, mut n) = (Vec::new(), 0);
+    if let Some(cp) = &ck.resume {
+        let EngineState::Kernel(state) = &cp.state else {
+            return Err(RunFailure::resume("the checkpoint holds no kernel state"));
+        };
+        sim.restore(state)?;
+        snapshots.clone_from(&cp.snapshots);
+        n = cp.step;
+    }
+    let (steps, every) = (spec.steps, spec.snapshot_every.max(1));
+    loop {
+        if (n % every == 0 || n == steps) && snapshots.last().map(|s: &Snapshot| s.step) != Some(n)
+        {
+            snapshots.push(snapshot(&sim));
         }
-        n += stretch;
-        snapshots.push(snapshot(&sim));
+        if n >= steps {
+            break;
+        }
+        // Up to the next snapshot (every `every` steps, and the last step) or checkpoint.
+        let next = (n / every + 1)
+            .saturating_mul(every)
+            .min(steps)
+            .min(ck.next_after(n));
+        if run.checked {
+            sim.try_steps(next - n)?;
+        } else {
+            sim.steps(next - n);
+        }
+        n = next;
+        if ck.due(n, steps) {
+            ck.save(
+                "kernel",
+                n,
+                &snapshots,
+                None,
+                EngineState::Kernel(Box::new(sim.checkpoint())),
+            )?;
+        }
     }
     Ok(RunOutput { snapshots })
 }

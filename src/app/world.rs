@@ -11,7 +11,8 @@ use super::rapier::geometry::{BroadPhaseBvh, ColliderSet, NarrowPhase};
 use super::rapier::math::Vector;
 use super::rapier::pipeline::PhysicsPipeline;
 
-use crate::app::run::{snapshot, BodySnapshot, RunOutput, Snapshot};
+use crate::app::checkpoint::{Checkpointing, EngineState};
+use crate::app::run::{snapshot, BodySnapshot, RunFailure, RunOutput, Snapshot};
 use crate::app::scene::{RunSpec, Scene};
 use crate::kernel::BodyState;
 use crate::rapier::{DemError, DemSettings};
@@ -222,6 +223,102 @@ impl SceneWorld {
     }
 }
 
+/// What a checkpoint holds of a Rapier world: Rapier's own sets and parameters (serde of the
+/// Rapier crate; the pipeline is scratch) and the DEM stage's snapshot.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SavedWorld {
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    params: IntegrationParameters,
+    gravity: Vector,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    ccd: CCDSolver,
+    stage: DemStage,
+}
+
+impl SceneWorld {
+    /// The world's state as bytes (CBOR of Rapier's sets and the DEM stage), for a checkpoint.
+    pub fn save(&self) -> Result<Vec<u8>, String> {
+        // Serialised by reference: a field-by-field copy would clone every set.
+        #[derive(serde::Serialize)]
+        struct Ref<'a> {
+            bodies: &'a RigidBodySet,
+            colliders: &'a ColliderSet,
+            params: &'a IntegrationParameters,
+            gravity: &'a Vector,
+            islands: &'a IslandManager,
+            broad_phase: &'a BroadPhaseBvh,
+            narrow_phase: &'a NarrowPhase,
+            impulse_joints: &'a ImpulseJointSet,
+            multibody_joints: &'a MultibodyJointSet,
+            soft_bodies: &'a SoftBodySet,
+            ccd: &'a CCDSolver,
+            stage: &'a DemStage,
+        }
+        let mut out = Vec::new();
+        ciborium::into_writer(
+            &Ref {
+                bodies: &self.bodies,
+                colliders: &self.colliders,
+                params: &self.params,
+                gravity: &self.gravity,
+                islands: &self.islands,
+                broad_phase: &self.broad_phase,
+                narrow_phase: &self.narrow_phase,
+                impulse_joints: &self.impulse_joints,
+                multibody_joints: &self.multibody_joints,
+                soft_bodies: &self.soft_bodies,
+                ccd: &self.ccd,
+                stage: &self.stage,
+            },
+            &mut out,
+        )
+        .map_err(|e| format!("cannot encode the Rapier world: {e}"))?;
+        Ok(out)
+    }
+
+    /// A world restored from [`Self::save`]'s bytes; the stage runs on `threads` threads
+    /// (results are the same for any count).
+    pub fn restore(bytes: &[u8], threads: usize) -> Result<Self, String> {
+        let w: SavedWorld = ciborium::from_reader(bytes)
+            .map_err(|e| format!("cannot decode the Rapier world: {e}"))?;
+        let mut stage = w.stage;
+        stage
+            .set_settings(DemSettings {
+                threads,
+                ..*stage.settings()
+            })
+            .map_err(|e| e.to_string())?;
+        if stage.len() != w.bodies.len() {
+            return Err(format!(
+                "the Rapier world holds {} bodies, its DEM stage {} grains",
+                w.bodies.len(),
+                stage.len()
+            ));
+        }
+        Ok(Self {
+            stage,
+            bodies: w.bodies,
+            colliders: w.colliders,
+            params: w.params,
+            gravity: w.gravity,
+            pipeline: PhysicsPipeline::new(),
+            islands: w.islands,
+            broad_phase: w.broad_phase,
+            narrow_phase: w.narrow_phase,
+            impulse_joints: w.impulse_joints,
+            multibody_joints: w.multibody_joints,
+            soft_bodies: w.soft_bodies,
+            ccd: w.ccd,
+        })
+    }
+}
+
 /// `run --engine rapier[-f32]`: the scene stepped through Rapier with the DEM stage
 /// (Richardson rotation, as LAMMPS), snapshots as the kernel engine gives them.
 pub fn run_scene(scene: &Scene, spec: RunSpec) -> Result<RunOutput, DemError> {
@@ -238,15 +335,60 @@ pub fn run_scene_with(
         record_contacts: false,
         ..settings
     };
-    let mut world = SceneWorld::new(scene, spec.dt, settings)?;
-    // Snapshot 0 is the state as given (exact also in f32, whose Rapier state is rounded):
-    // the kernel's view of the scene before any step.
-    let initial = scene.simulation(spec.dt, crate::kernel::RotationRule::Richardson);
-    let mut snapshots = vec![snapshot(&initial)];
+    run_scene_checkpointed(scene, spec, settings, &Checkpointing::none(), "rapier").map_err(|e| {
+        match e {
+            RunFailure::Rapier(e) => e,
+            // Not reached without checkpoints; kept typed rather than a panic.
+            e => DemError::Restore(e.to_string()),
+        }
+    })
+}
+
+/// [`run_scene_with`] writing checkpoints and resuming from one as `ck` says (`engine`: the
+/// engine's name in the checkpoint). The checkpoint of step n is written after the step and
+/// before that step's snapshot (whose evaluation advances the springs and the tallies), and a
+/// resumed run takes that snapshot first: the output is the uninterrupted run's, bit for bit.
+pub fn run_scene_checkpointed(
+    scene: &Scene,
+    spec: RunSpec,
+    settings: DemSettings,
+    ck: &Checkpointing,
+    engine: &str,
+) -> Result<RunOutput, RunFailure> {
+    let settings = DemSettings {
+        record_contacts: false,
+        ..settings
+    };
     let every = spec.snapshot_every.max(1);
-    for n in 1..=spec.steps {
+    let due = |n: u64| n % every == 0 || n == spec.steps;
+    let (mut world, mut snapshots, first) = match &ck.resume {
+        Some(cp) => {
+            let EngineState::Rapier(bytes) = &cp.state else {
+                return Err(RunFailure::resume("the checkpoint holds no Rapier world"));
+            };
+            let mut world =
+                SceneWorld::restore(bytes, settings.threads).map_err(RunFailure::resume)?;
+            let mut snapshots = cp.snapshots.clone();
+            if due(cp.step) {
+                snapshots.push(world.snapshot()?);
+            }
+            (world, snapshots, cp.step + 1)
+        }
+        None => {
+            let world = SceneWorld::new(scene, spec.dt, settings)?;
+            // Snapshot 0 is the state as given (exact also in f32, whose Rapier state is
+            // rounded): the kernel's view of the scene before any step.
+            let initial = scene.simulation(spec.dt, crate::kernel::RotationRule::Richardson);
+            (world, vec![snapshot(&initial)], 1)
+        }
+    };
+    for n in first..=spec.steps {
         world.step()?;
-        if n % every == 0 || n == spec.steps {
+        if ck.due(n, spec.steps) {
+            let bytes = world.save().map_err(RunFailure::resume)?;
+            ck.save(engine, n, &snapshots, None, EngineState::Rapier(bytes))?;
+        }
+        if due(n) {
             snapshots.push(world.snapshot()?);
         }
     }

@@ -67,6 +67,9 @@ pub enum KernelError {
         /// Body index.
         index: usize,
     },
+    /// A checkpoint that does not fit this run (other bodies, a torn or edited file).
+    #[error("checkpoint does not fit this run: {0}")]
+    Checkpoint(String),
     /// A body index out of range.
     #[error("no body {index}: there are {len}")]
     Index {

@@ -19,6 +19,9 @@ pub enum RotationRule {
     Linearized,
 }
 
+mod checkpoint;
+pub use checkpoint::{SimulationCheckpoint, CHECKPOINT_VERSION};
+
 /// A kernel run: bodies, their states and the force field, stepped by velocity Verlet with
 /// half-step velocities in the damping, exactly as LAMMPS `fix nve/body`.
 #[derive(Debug, Clone)]

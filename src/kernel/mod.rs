@@ -22,9 +22,9 @@ pub use body::{Body, BodyError, BodyState, Pose, Twist};
 pub use contact::{ContactKind, ContactRecord};
 pub use develop::Corrections;
 pub use error::KernelError;
-pub use forces::{ForceField, Forces, Reorder, WorkTally};
+pub use forces::{FieldMemory, ForceField, Forces, Reorder, WorkTally};
 pub use history::{HistoryStore, Spring};
-pub use integrate::{RotationRule, Simulation};
+pub use integrate::{RotationRule, Simulation, SimulationCheckpoint, CHECKPOINT_VERSION};
 pub use neighbor::VerletList;
 pub use params::{
     CoeffError, CoeffTable, FrictionHistory, HistoryError, Model, PairCoeff, PairStyle, ParamError,

@@ -109,6 +109,9 @@ pub enum DemError {
         "dem_group can only change while no grain is registered (it is applied at registration)"
     )]
     GroupChange,
+    /// A saved world or stage that cannot be restored (undecodable, or inconsistent).
+    #[error("cannot restore: {0}")]
+    Restore(String),
     /// The given angle does not match the body's Rapier rotation.
     #[error("angle {given} does not match the body's rotation ({rapier} rad)")]
     AngleMismatch {

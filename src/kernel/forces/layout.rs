@@ -205,14 +205,21 @@ impl ForceField {
     /// Lays the per-slot data out in the Verlet list's cell order (in reused buffers: no
     /// allocation once they have grown).
     pub(super) fn apply_reorder(&mut self) {
+        let mut order = std::mem::take(&mut self.reorder_scratch.order);
+        order.clear();
+        order.extend_from_slice(self.neighbors.cell_order());
+        self.permute_slots(&order);
+        self.reorder_scratch.order = order;
+    }
+
+    /// Lays the per-slot data out so that the new slot k holds what slot `order[k]` held
+    /// (`order` a permutation of the slots; anything else is ignored).
+    pub(super) fn permute_slots(&mut self, order: &[u32]) {
         let n = self.len();
-        let sc = &mut self.reorder_scratch;
-        sc.order.clear();
-        sc.order.extend_from_slice(self.neighbors.cell_order());
-        if sc.order.len() != n {
+        if order.len() != n {
             return;
         }
-        let order = &sc.order;
+        let sc = &mut self.reorder_scratch;
         fn permute<T: Copy>(v: &mut Vec<T>, scratch: &mut Vec<T>, order: &[u32]) {
             scratch.clear();
             scratch.extend(order.iter().map(|&s| v[s as usize]));

@@ -4,10 +4,12 @@
 mod dispatch;
 mod edit;
 mod layout;
+mod memory;
 mod output;
 mod parallel;
 
 pub use layout::Reorder;
+pub use memory::FieldMemory;
 pub use output::{Forces, WorkTally};
 
 use nalgebra::Vector2;

@@ -73,6 +73,18 @@ impl WorkTally {
         crate::kernel::par::heap_bytes(&self.prev)
     }
 
+    /// Whether the tallies and their previous-step terms are all finite.
+    pub fn is_finite(&self) -> bool {
+        self.w_ja.is_finite()
+            && self.w_diss.is_finite()
+            && self.prev.iter().flatten().all(|x| x.is_finite())
+    }
+
+    /// Number of bodies with previous-step terms.
+    pub fn terms(&self) -> usize {
+        self.prev.len()
+    }
+
     /// Forgets body `k` (removed from the force field: the bodies after it move down).
     pub fn remove_body(&mut self, k: usize) {
         if k < self.prev.len() {

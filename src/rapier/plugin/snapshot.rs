@@ -6,9 +6,11 @@
 //! grain (handles, stable id, kernel body, registration angle, rotation state, image count,
 //! half-kick state, the user's force, what registration changed); the friction springs, the
 //! work tallies with their previous-step loads, the step count, the time by which the springs
-//! advance at the next evaluation, the next grain id and the pairs' event state. Not saved:
-//! the force field and its Verlet list, rebuilt at the first evaluation after a restore (the
-//! list is sorted, so the forces are summed in the same order: bitwise the same forces).
+//! advance at the next evaluation, the next grain id, the pairs' event state and the Verlet
+//! list's anchors. Not saved: the force field, rebuilt at the first evaluation after a restore
+//! with its Verlet list at the saved anchors (the list is a function of them, so it is the
+//! same list, rebuilt at the same steps: bitwise the same forces, and in a periodic box the
+//! same roles for the pairs through the boundary).
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
@@ -16,7 +18,7 @@ use super::events::EventState;
 use super::registry::{ColliderLookup, Entry};
 use super::stage::DemStage;
 use crate::kernel::{
-    CoeffTable, FrictionHistory, HistoryStore, Model, PairCoeff, PairStyle, PeriodicBox, Spring,
+    CoeffTable, FieldMemory, FrictionHistory, HistoryStore, Model, PairCoeff, PairStyle, PeriodicBox, Spring,
     WorkTally,
 };
 use crate::rapier::DemSettings;
@@ -41,6 +43,8 @@ struct Saved {
     steps: u64,
     work: WorkTally,
     events: EventState,
+    /// The force field's Verlet anchors (none before the first evaluation).
+    memory: Option<FieldMemory>,
 }
 
 const VERSION: u32 = 1;
@@ -64,6 +68,11 @@ impl Serialize for DemStage {
             steps: self.steps,
             work: self.work.clone(),
             events: self.events.clone(),
+            memory: self
+                .field
+                .as_ref()
+                .map(|f| f.memory())
+                .or_else(|| self.kept_memory.clone()),
         }
         .serialize(serializer)
     }
@@ -123,6 +132,7 @@ impl<'de> Deserialize<'de> for DemStage {
         stage.steps = s.steps;
         stage.work = s.work;
         stage.events = s.events;
+        stage.kept_memory = s.memory;
         Ok(stage)
     }
 }

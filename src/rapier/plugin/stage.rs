@@ -14,6 +14,7 @@ use super::events::EventState;
 use super::hooks::DemHooks;
 use super::registry::{ColliderLookup, Entry};
 use crate::kernel::{
+    FieldMemory,
     Body, CoeffTable, ForceField, FrictionHistory, HistoryStore, Model, PairCoeff, PairStyle,
     PeriodicBox, Pose, Twist, WorkTally,
 };
@@ -46,6 +47,9 @@ pub struct DemStage {
     /// Friction springs while no force field exists (before the first evaluation, after a
     /// restore), keyed by grain ids.
     pub(super) kept_springs: HistoryStore,
+    /// The Verlet anchors of a restored stage's force field, applied when the field is built
+    /// again (so that the list is the one the saved field had).
+    pub(super) kept_memory: Option<FieldMemory>,
     /// Id of the next registered grain.
     pub(super) next_id: u64,
     /// The periodic box, if any.
@@ -116,6 +120,7 @@ impl DemStage {
             lookup: ColliderLookup::default(),
             field: None,
             kept_springs: HistoryStore::default(),
+            kept_memory: None,
             next_id: 0,
             periodic: None,
             poses: Vec::new(),
@@ -423,6 +428,12 @@ impl DemStage {
             }
         }
         *field.springs_mut() = std::mem::take(&mut self.kept_springs);
+        if let Some(m) = self.kept_memory.take() {
+            // Only for the grains it was saved with (a grain registered since starts anew).
+            if m.anchors.len() == bodies.len() {
+                field.restore_memory(&m)?;
+            }
+        }
         self.field = Some(field);
         self.fresh = false;
         self.poses
@@ -435,6 +446,7 @@ impl DemStage {
 
     /// Drops the force field, keeping its springs (it is built again at the next evaluation).
     pub(super) fn drop_field(&mut self) {
+        self.kept_memory = None;
         if let Some(f) = self.field.take() {
             self.kept_springs = f.springs().clone();
         }
