@@ -135,6 +135,12 @@ enum Command {
         /// are always logged.
         #[arg(long, value_name = "K")]
         every: Option<u64>,
+        #[command(flatten)]
+        long: LongRunArgs,
+        /// Write the recording in parts, closing one every F frames (and at every checkpoint):
+        /// a killed run loses at most F frames (OUT.rrd, OUT-0001.rrd, ...).
+        #[arg(long, value_name = "F")]
+        flush_every: Option<u64>,
     },
 }
 
@@ -231,7 +237,16 @@ fn main() -> ExitCode {
             engine,
             out,
             every,
-        } => cli::record(&scene, engine.into(), &out, every),
+            long,
+            flush_every,
+        } => cli::record(
+            &scene,
+            engine.into(),
+            &out,
+            every,
+            &long.into(),
+            flush_every,
+        ),
     };
     match result {
         Ok(text) => {

@@ -16,6 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use super::run::Snapshot;
 use crate::kernel::SimulationCheckpoint;
+use crate::record::parts::PartsMark;
 
 /// Format version of [`CheckpointFile`].
 pub const VERSION: u32 = 1;
@@ -61,16 +62,6 @@ pub enum EngineState {
     Rapier(#[serde(with = "bytes")] Vec<u8>),
 }
 
-/// Where a resumed recording goes on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub struct RecordingMark {
-    /// Bytes of the recording file when the checkpoint was written (everything logged up to
-    /// the checkpoint, flushed): a resumed `record` cuts the file there and appends.
-    pub bytes: u64,
-    /// Frames logged up to the checkpoint.
-    pub frames: u64,
-}
-
 /// A checkpoint: the run's identity, its output so far and its engine's state.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CheckpointFile {
@@ -85,8 +76,8 @@ pub struct CheckpointFile {
     /// The `run` snapshots of the steps before `step` (the one of `step`, if due, is taken
     /// after the resume).
     pub snapshots: Vec<Snapshot>,
-    /// For `record`: the recording up to the checkpoint.
-    pub recording: Option<RecordingMark>,
+    /// For `record`: where the recording (in parts) goes on.
+    pub recording: Option<PartsMark>,
     /// The engine's state after step `step`.
     pub state: EngineState,
 }
@@ -295,7 +286,7 @@ impl Checkpointing {
         engine: &str,
         n: u64,
         snapshots: &[Snapshot],
-        recording: Option<RecordingMark>,
+        recording: Option<PartsMark>,
         state: EngineState,
     ) -> Result<(), CheckpointError> {
         let Some(path) = &self.path else {

@@ -327,23 +327,39 @@ pub fn import_lammps(
     }
 }
 
-/// `rapier-dem record SCENE.json --engine ... --out FILE.rrd [--every K]` (feature `rerun`):
-/// runs as `run` does, writes the recording and returns a one-line JSON summary
-/// (`{"path", "frames", "last_step", "bytes", "log_seconds"}`).
+/// `rapier-dem record SCENE.json --engine ... --out FILE.rrd [--every K] [--threads N]
+/// [--checkpoint FILE --checkpoint-every K] [--resume FILE] [--flush-every F]` (feature
+/// `rerun`): runs as `run` does, writes the recording (in parts with checkpoints or
+/// `--flush-every`) and returns a one-line JSON summary (`{"path", "frames", "last_step",
+/// "bytes", "log_seconds"}`).
 #[cfg(feature = "rerun")]
 pub fn record(
     path: &str,
     engine: Engine,
     out: &str,
     every: Option<u64>,
+    long: &LongRun,
+    flush_every: Option<u64>,
 ) -> Result<String, CliError> {
     use super::record::{record_scene, RecordRun};
     let scene = Scene::from_path(path)?;
     let spec = scene.run_spec(path)?;
+    let name = engine_name(engine);
+    let mut id = RunIdentity::default();
+    id.add("verb", b"record")
+        .add(
+            "run",
+            &run_identity(path, &LammpsInputs::default(), name, &spec).to_le_bytes(),
+        )
+        .add("every", &every.unwrap_or(spec.snapshot_every).to_le_bytes());
+    let checkpoint = checkpointing(long, id.digest(), name)?;
     let run = RecordRun {
         engine,
         every,
         title: format!("rapier-dem scene `{path}`"),
+        threads: long.threads.unwrap_or(1),
+        checkpoint,
+        flush_every,
         ..RecordRun::new(out)
     };
     let summary = record_scene(&scene, spec, &run).map_err(|e| match e {

@@ -3,6 +3,7 @@
 use std::io::IsTerminal as _;
 use std::path::PathBuf;
 
+use super::checkpoint::{Checkpointing, EngineState};
 use super::run::Engine;
 use super::scene::{RunSpec, Scene};
 use crate::kernel::{RotationRule, Simulation};
@@ -26,6 +27,14 @@ pub struct RecordRun {
     pub progress: bool,
     /// Recorder options.
     pub options: RecordOptions,
+    /// Threads of the pair loop (results are the same for any count).
+    pub threads: usize,
+    /// Checkpoints to write and the one to resume from; with either, the recording is written
+    /// in parts ([`crate::record::parts`]), one closed at every checkpoint.
+    pub checkpoint: Checkpointing,
+    /// Close a part every this many frames (a recording in parts even without checkpoints):
+    /// a killed run loses at most that many frames.
+    pub flush_every: Option<u64>,
 }
 
 impl RecordRun {
@@ -39,6 +48,9 @@ impl RecordRun {
             title: "rapier-dem scene".into(),
             progress: true,
             options: RecordOptions::default(),
+            threads: 1,
+            checkpoint: Checkpointing::none(),
+            flush_every: None,
         }
     }
 }
@@ -90,14 +102,49 @@ pub fn record_scene(
         playback_fps: run.options.playback_fps.or(Some(30.0 * every as f64)),
         ..run.options
     };
-    let mut rec = Recorder::create_with(&run.out, &run.app_id, &info, options)?;
+    let ck = &run.checkpoint;
+    if run.flush_every == Some(0) {
+        return Err(RecordError::Invalid("--flush-every must be >= 1".into()));
+    }
+    let resume = ck.resume.as_ref();
+    let mut rec = if ck.path.is_some() || resume.is_some() || run.flush_every.is_some() {
+        let mark = match resume {
+            None => None,
+            Some(cp) => Some(cp.recording.as_ref().ok_or_else(|| {
+                RecordError::Invalid("the checkpoint holds no recording (written by run?)".into())
+            })?),
+        };
+        Recorder::create_parts(&run.out, &run.app_id, &info, options, mark)?
+    } else {
+        Recorder::create_with(&run.out, &run.app_id, &info, options)?
+    };
     let bar = progress_bar(spec.steps, run.progress);
     let logged = |n: u64| n % every == 0 || n == spec.steps;
+    let rolls = Rolls {
+        every: run.flush_every,
+    };
     match run.engine {
         Engine::Kernel => {
             let mut sim = kernel_simulation(scene, spec.dt, run.options.contacts);
-            rec.log_simulation(&sim)?;
-            for n in 1..=spec.steps {
+            sim.field.set_threads(run.threads);
+            let first = match resume {
+                Some(cp) => {
+                    let EngineState::Kernel(state) = &cp.state else {
+                        return Err(RecordError::Invalid(
+                            "the checkpoint holds no kernel state".into(),
+                        ));
+                    };
+                    sim.restore(state)
+                        .map_err(|e| RecordError::Invalid(e.to_string()))?;
+                    bar.inc(cp.step);
+                    cp.step + 1
+                }
+                None => {
+                    rec.log_simulation(&sim)?;
+                    1
+                }
+            };
+            for n in first..=spec.steps {
                 // Contact records only for the force evaluations that are logged (the forces
                 // are the same either way; collecting records costs time).
                 sim.field.record_contacts = run.options.contacts && logged(n);
@@ -110,14 +157,46 @@ pub fn record_scene(
                 if logged(n) {
                     rec.log_simulation(&sim)?;
                 }
+                // The kernel's state does not change when it is logged: its checkpoint comes
+                // after the frame (whose contacts a restored run could not give again).
+                if ck.due(n, spec.steps) {
+                    let mark = rec.close_part()?;
+                    ck.save(
+                        "kernel",
+                        n,
+                        &[],
+                        mark,
+                        EngineState::Kernel(Box::new(sim.checkpoint())),
+                    )
+                    .map_err(checkpoint_error)?;
+                } else if logged(n) && rolls.flush_due(rec.frames()) {
+                    rec.close_part()?;
+                }
                 bar.inc(1);
             }
         }
-        Engine::Rapier => record_rapier_f64(scene, spec, &mut rec, &bar, &logged)?,
-        Engine::RapierF32 => record_rapier_f32(scene, spec, &mut rec, &bar, &logged)?,
+        Engine::Rapier => record_rapier_f64(scene, spec, run, &mut rec, &bar, &logged, &rolls)?,
+        Engine::RapierF32 => record_rapier_f32(scene, spec, run, &mut rec, &bar, &logged, &rolls)?,
     }
     bar.finish_and_clear();
     rec.finish()
+}
+
+/// When a recording in parts closes a part besides the checkpoints.
+struct Rolls {
+    /// Every this many frames.
+    every: Option<u64>,
+}
+
+impl Rolls {
+    /// After `frames` frames.
+    fn flush_due(&self, frames: u64) -> bool {
+        self.every.is_some_and(|k| frames % k == 0)
+    }
+}
+
+fn checkpoint_error(e: super::checkpoint::CheckpointError) -> RecordError {
+    RecordError::Invalid(e.to_string())
 }
 
 macro_rules! rapier_runner {
@@ -126,15 +205,19 @@ macro_rules! rapier_runner {
         fn $name(
             scene: &Scene,
             spec: RunSpec,
+            run: &RecordRun,
             rec: &mut Recorder,
             bar: &indicatif::ProgressBar,
             logged: &dyn Fn(u64) -> bool,
+            rolls: &Rolls,
         ) -> Result<(), RecordError> {
             use crate::rapier::DemSettings;
             let settings = DemSettings {
                 record_contacts: rec.options().contacts,
+                threads: run.threads,
                 ..DemSettings::default()
             };
+            let ck = &run.checkpoint;
             let engine = |e: crate::rapier::DemError| match e {
                 crate::rapier::DemError::NonFinite { index, .. }
                 | crate::rapier::DemError::NonFiniteInput { index, .. } => {
@@ -142,10 +225,9 @@ macro_rules! rapier_runner {
                 }
                 e => RecordError::Engine(format!("engine {}: {e}", $engine)),
             };
-            let mut world =
-                crate::app::$world::SceneWorld::new(scene, spec.dt, settings).map_err(engine)?;
+            use crate::app::$world::SceneWorld;
             let mut buf = FrameBuffer::default();
-            let mut log = |world: &mut crate::app::$world::SceneWorld, rec: &mut Recorder| {
+            let mut log = |world: &mut SceneWorld, rec: &mut Recorder| {
                 let (g, dt) = (world.gravity, world.params.dt);
                 buf.$fill(&mut world.stage, &world.bodies, g, dt)
                     .map_err(engine)?;
@@ -153,13 +235,47 @@ macro_rules! rapier_runner {
                 buf.compute_kinetic(&scene.bodies);
                 rec.log(&buf.frame())
             };
-            // Frame 0 is the state as given, as `run` reports it (exact also in f32, whose
-            // Rapier state is rounded): the kernel's view of the scene before any step.
-            rec.log_simulation(&kernel_simulation(scene, spec.dt, rec.options().contacts))?;
-            for n in 1..=spec.steps {
+            let (mut world, first) = match &ck.resume {
+                Some(cp) => {
+                    let EngineState::Rapier(bytes) = &cp.state else {
+                        return Err(RecordError::Invalid(
+                            "the checkpoint holds no Rapier world".into(),
+                        ));
+                    };
+                    let mut world = SceneWorld::restore(bytes, run.threads)
+                        .map_err(|e| RecordError::Invalid(format!("cannot resume: {e}")))?;
+                    // The frame of the checkpoint's step (its evaluation is part of the run).
+                    if logged(cp.step) {
+                        log(&mut world, rec)?;
+                    }
+                    bar.inc(cp.step);
+                    (world, cp.step + 1)
+                }
+                None => {
+                    let world = SceneWorld::new(scene, spec.dt, settings).map_err(engine)?;
+                    // Frame 0 is the state as given, as `run` reports it (exact also in f32,
+                    // whose Rapier state is rounded): the kernel's view of the scene before
+                    // any step.
+                    rec.log_simulation(&kernel_simulation(scene, spec.dt, rec.options().contacts))?;
+                    (world, 1)
+                }
+            };
+            for n in first..=spec.steps {
                 world.step().map_err(engine)?;
+                // Before the frame, whose evaluation advances the springs and the tallies.
+                if ck.due(n, spec.steps) {
+                    let mark = rec.close_part()?;
+                    let bytes = world
+                        .save()
+                        .map_err(|e| RecordError::Invalid(format!("checkpoint: {e}")))?;
+                    ck.save($engine, n, &[], mark, EngineState::Rapier(bytes))
+                        .map_err(checkpoint_error)?;
+                }
                 if logged(n) {
                     log(&mut world, rec)?;
+                    if !ck.due(n, spec.steps) && rolls.flush_due(rec.frames()) {
+                        rec.close_part()?;
+                    }
                 }
                 bar.inc(1);
             }
@@ -170,9 +286,11 @@ macro_rules! rapier_runner {
         fn $name(
             _: &Scene,
             _: RunSpec,
+            _: &RecordRun,
             _: &mut Recorder,
             _: &indicatif::ProgressBar,
             _: &dyn Fn(u64) -> bool,
+            _: &Rolls,
         ) -> Result<(), RecordError> {
             Err(RecordError::Engine(format!(
                 "engine {} is not available in this build (build with feature {})",

@@ -65,6 +65,7 @@ impl Frame<'_> {
     }
 }
 
+pub mod parts;
 #[cfg(feature = "rerun")]
 pub mod rerun;
 

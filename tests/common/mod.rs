@@ -325,6 +325,23 @@ pub mod external {
         }
     }
 
+    /// The `rerun` command of rerun-sdk 0.36.3 (`$RERUN_VENV/bin/rerun`, else
+    /// `<repo>/.venv-rerun/bin/rerun`), or `None` (skipped).
+    pub fn rerun_cli() -> Option<PathBuf> {
+        let venv = std::env::var_os("RERUN_VENV")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| Path::new(REPO).join(".venv-rerun"));
+        let bin = venv.join("bin/rerun");
+        if bin.is_file() {
+            Some(bin)
+        } else {
+            missing(
+                &format!("the rerun command ({})", bin.display()),
+                "python3 -m venv .venv-rerun && .venv-rerun/bin/pip install rerun-sdk==0.36.3,                  or set RERUN_VENV; .ci/run does this",
+            )
+        }
+    }
+
     /// The LAMMPS example inputs (`$LAMMPS_EXAMPLES`, else `../shared/lammps-examples`), or
     /// `None` (skipped).
     pub fn lammps_examples() -> Option<PathBuf> {

@@ -50,7 +50,7 @@ mod adapters;
 mod readback;
 mod recorder;
 
-pub use readback::{read_recording, ByEntityStep, RecordingContents};
+pub use readback::{read_recording, read_recording_parts, ByEntityStep, RecordingContents};
 pub use recorder::Recorder;
 
 use rerun::blueprint::{

@@ -62,9 +62,25 @@ impl RecordingContents {
 
 /// Reads a `.rrd` file back with Rerun's decoder (the recording store; blueprints are noted).
 pub fn read_recording(path: impl AsRef<Path>) -> Result<RecordingContents, RecordError> {
+    let mut out = RecordingContents::default();
+    read_into(path.as_ref(), &mut out)?;
+    Ok(out)
+}
+
+/// [`read_recording`] of a recording in parts ([`crate::record::parts`]): every finished part
+/// of `base` (`base`, `base-0001`, ...), in order, read into one [`RecordingContents`]; a
+/// frame logged again in a later part replaces the earlier one.
+pub fn read_recording_parts(base: impl AsRef<Path>) -> Result<RecordingContents, RecordError> {
+    let mut out = RecordingContents::default();
+    for part in crate::record::parts::PartNames::new(base.as_ref()).present() {
+        read_into(&part, &mut out)?;
+    }
+    Ok(out)
+}
+
+fn read_into(path: &Path, out: &mut RecordingContents) -> Result<(), RecordError> {
     use rerun::external::re_log_encoding::DecoderApp;
     use rerun::log::{Chunk, LogMsg};
-    let path = path.as_ref();
     let err = |message: String| RecordError::Read {
         path: path.display().to_string(),
         message,
@@ -76,7 +92,6 @@ pub fn read_recording(path: impl AsRef<Path>) -> Result<RecordingContents, Recor
     let scalars = Scalars::descriptor_scalars().component;
     let strips = LineStrips2D::descriptor_strips().component;
     let text = TextDocument::descriptor_text().component;
-    let mut out = RecordingContents::default();
     for msg in DecoderApp::decode_lazy(std::io::BufReader::new(file)) {
         let msg = msg.map_err(|e| err(e.to_string()))?;
         let LogMsg::ArrowMsg(store, arrow) = msg else {
@@ -136,5 +151,5 @@ pub fn read_recording(path: impl AsRef<Path>) -> Result<RecordingContents, Recor
                 .insert(t.as_i64(), s);
         }
     }
-    Ok(out)
+    Ok(())
 }

@@ -15,6 +15,7 @@ use rerun::{
     TimeColumn,
 };
 
+use super::super::parts::{PartNames, PartsMark};
 use super::super::{Frame, FrameBuffer, SceneInfo};
 use super::*;
 
@@ -47,6 +48,9 @@ pub struct Recorder {
     pub(super) log_time: Duration,
     pub(super) buffer: FrameBuffer,
     pub(super) finished: bool,
+    app_id: String,
+    /// A recording in parts: its file names and open part.
+    parts: Option<Parts>,
 }
 
 impl std::fmt::Debug for Recorder {
@@ -153,7 +157,18 @@ impl Recorder {
         info: &SceneInfo,
         options: RecordOptions,
     ) -> Result<Self, RecordError> {
-        let path = path.as_ref().to_path_buf();
+        Self::create_on(path.as_ref(), app_id, info, options, None)
+    }
+
+    /// [`Self::create_with`] with a given Rerun recording id (`None`: a new one).
+    fn create_on(
+        path: &Path,
+        app_id: &str,
+        info: &SceneInfo,
+        options: RecordOptions,
+        id: Option<&str>,
+    ) -> Result<Self, RecordError> {
+        let path = path.to_path_buf();
         let n = info.len();
         if info.body_types.len() != n || info.fixed.len() != n {
             return Err(RecordError::Invalid(format!(
@@ -181,24 +196,9 @@ impl Recorder {
                 source,
             })?;
         }
-        let app = rerun::ApplicationId::try_new(app_id)
+        rerun::ApplicationId::try_new(app_id)
             .map_err(|e| RecordError::Invalid(format!("application id {app_id:?}: {e}")))?;
-        // Few, large chunks: per-chunk overhead (schema, row ids) would otherwise dominate the
-        // file of a small scene (measured: 12 kB per frame for 35 bodies with the 200 ms tick).
-        let batcher = rerun::log::ChunkBatcherConfig {
-            flush_tick: Duration::from_secs(10),
-            ..rerun::log::ChunkBatcherConfig::DEFAULT
-        };
-        let mut builder = RecordingStreamBuilder::new(app).batcher_config(batcher);
-        if options.blueprint {
-            builder = builder.with_blueprint(blueprint(options.playback_fps));
-        }
-        let rec = builder.save(&path).map_err(|source| RecordError::Create {
-            path: path.display().to_string(),
-            source,
-        })?;
-        // No wall-clock `log_time` timeline: recordings are deterministic and smaller.
-        rec.set_log_time_enabled(false);
+        let rec = open_stream(&path, app_id, &options, id)?;
         let mut strip_bodies = Vec::new();
         let mut disk_bodies = Vec::new();
         let mut strip_points = 0;
@@ -239,9 +239,88 @@ impl Recorder {
             log_time: Duration::ZERO,
             buffer: FrameBuffer::default(),
             finished: false,
+            app_id: app_id.to_string(),
+            parts: None,
         };
         me.log_static()?;
         Ok(me)
+    }
+
+    /// A recording in parts (see [`crate::record::parts`]): `path` is part 0, written as
+    /// `path.partial` until [`Self::close_part`] or [`Self::finish`] closes it. With
+    /// `resume`, a recording that goes on from a checkpoint: the parts from
+    /// `resume.next_part` on are removed and the frames go to a new part of the same Rerun
+    /// recording, with the frame count and arrow scales of the mark.
+    pub fn create_parts(
+        path: impl AsRef<Path>,
+        app_id: &str,
+        info: &SceneInfo,
+        options: RecordOptions,
+        resume: Option<&PartsMark>,
+    ) -> Result<Self, RecordError> {
+        let names = PartNames::new(path.as_ref());
+        let (id, part) = match resume {
+            Some(m) => (m.recording_id.clone(), m.next_part),
+            None => (fresh_recording_id(path.as_ref()), 0),
+        };
+        names.remove_from(part).map_err(|source| RecordError::Io {
+            path: names.part(part).display().to_string(),
+            source,
+        })?;
+        let mut me = Self::create_on(&names.partial(part), app_id, info, options, Some(&id))?;
+        me.path = names.base.clone();
+        me.parts = Some(Parts {
+            names,
+            index: part,
+            recording_id: id,
+        });
+        if let Some(m) = resume {
+            me.frames = m.frames;
+            me.last_step = m.last_step;
+            me.velocity_scale = m.velocity_scale;
+            me.force_scale = m.force_scale;
+        }
+        Ok(me)
+    }
+
+    /// Closes the open part (its footer written, renamed to its `.rrd` name) and opens the
+    /// next, which gets the static entities again; returns the mark of the new part (for a
+    /// checkpoint). Not a recording in parts: flushes the file and returns `None`.
+    pub fn close_part(&mut self) -> Result<Option<PartsMark>, RecordError> {
+        self.flush_scalars()?;
+        let Some(parts) = self.parts.as_mut() else {
+            self.rec.flush_blocking().map_err(|e| RecordError::Flush {
+                path: self.path.display().to_string(),
+                message: e.to_string(),
+            })?;
+            return Ok(None);
+        };
+        let next = parts.index + 1;
+        let rec = open_stream(
+            &parts.names.partial(next),
+            &self.app_id,
+            &self.options,
+            Some(&parts.recording_id),
+        )?;
+        let old = std::mem::replace(&mut self.rec, rec);
+        let closing = parts.names.partial(parts.index);
+        close_stream(old, &closing)?;
+        rename(&closing, &parts.names.part(parts.index))?;
+        parts.index = next;
+        self.log_static()?;
+        Ok(self.mark())
+    }
+
+    /// The mark of the open part (`None` for a single-file recording).
+    pub fn mark(&self) -> Option<PartsMark> {
+        self.parts.as_ref().map(|p| PartsMark {
+            recording_id: p.recording_id.clone(),
+            next_part: p.index,
+            frames: self.frames,
+            last_step: self.last_step,
+            velocity_scale: self.velocity_scale,
+            force_scale: self.force_scale,
+        })
     }
 
     fn log_static(&mut self) -> Result<(), RecordError> {
@@ -797,7 +876,8 @@ impl Recorder {
         &self.rec
     }
 
-    /// Sends the buffered scalars, flushes the file and closes it.
+    /// Sends the buffered scalars, flushes the file and closes it (a recording in parts: its
+    /// last part, renamed to its `.rrd` name; `bytes` then counts every part).
     pub fn finish(mut self) -> Result<RecordSummary, RecordError> {
         self.finished = true;
         self.flush_scalars()?;
@@ -813,16 +893,103 @@ impl Recorder {
             bytes: 0,
             log_seconds: self.log_time.as_secs_f64(),
         };
+        let parts = self.parts.take();
         // Dropping the last handle closes the file sink (and writes its footer).
         drop(self);
-        let bytes = std::fs::metadata(&path)
-            .map(|m| m.len())
-            .map_err(|e| RecordError::Flush {
-                path: path.clone(),
-                message: e.to_string(),
-            })?;
+        let files = match parts {
+            None => vec![PathBuf::from(&path)],
+            Some(p) => {
+                rename(&p.names.partial(p.index), &p.names.part(p.index))?;
+                p.names.present()
+            }
+        };
+        let mut bytes = 0;
+        for f in files {
+            bytes += std::fs::metadata(&f)
+                .map(|m| m.len())
+                .map_err(|e| RecordError::Flush {
+                    path: f.display().to_string(),
+                    message: e.to_string(),
+                })?;
+        }
         Ok(RecordSummary { bytes, ..summary })
     }
+}
+
+/// The parts of a recording in parts.
+#[derive(Debug)]
+pub(super) struct Parts {
+    names: PartNames,
+    /// The open part.
+    index: u32,
+    recording_id: String,
+}
+
+/// A Rerun file stream on `path` (application `app_id`, recording `id` or a new one).
+fn open_stream(
+    path: &Path,
+    app_id: &str,
+    options: &RecordOptions,
+    id: Option<&str>,
+) -> Result<RecordingStream, RecordError> {
+    let app = rerun::ApplicationId::try_new(app_id)
+        .map_err(|e| RecordError::Invalid(format!("application id {app_id:?}: {e}")))?;
+    // Few, large chunks: per-chunk overhead (schema, row ids) would otherwise dominate the
+    // file of a small scene (measured: 12 kB per frame for 35 bodies with the 200 ms tick).
+    let batcher = rerun::log::ChunkBatcherConfig {
+        flush_tick: Duration::from_secs(10),
+        ..rerun::log::ChunkBatcherConfig::DEFAULT
+    };
+    let mut builder = RecordingStreamBuilder::new(app).batcher_config(batcher);
+    if let Some(id) = id {
+        builder = builder.recording_id(id);
+    }
+    if options.blueprint {
+        builder = builder.with_blueprint(blueprint(options.playback_fps));
+    }
+    let rec = builder.save(path).map_err(|source| RecordError::Create {
+        path: path.display().to_string(),
+        source,
+    })?;
+    // No wall-clock `log_time` timeline: recordings are deterministic and smaller.
+    rec.set_log_time_enabled(false);
+    Ok(rec)
+}
+
+/// Flushes and closes a stream: dropping the last handle joins the file sink's writer, which
+/// writes the footer.
+fn close_stream(rec: RecordingStream, path: &Path) -> Result<(), RecordError> {
+    rec.flush_blocking().map_err(|e| RecordError::Flush {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })?;
+    drop(rec);
+    Ok(())
+}
+
+fn rename(from: &Path, to: &Path) -> Result<(), RecordError> {
+    std::fs::rename(from, to).map_err(|e| RecordError::Flush {
+        path: from.display().to_string(),
+        message: format!("cannot rename to {}: {e}", to.display()),
+    })
+}
+
+/// A recording id for a new recording in parts, unique per path and moment.
+fn fresh_recording_id(path: &Path) -> String {
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos())
+        .unwrap_or(0);
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in path
+        .to_string_lossy()
+        .bytes()
+        .chain(nanos.to_le_bytes())
+        .chain(std::process::id().to_le_bytes())
+    {
+        h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("rapier-dem-{h:016x}")
 }
 
 impl Drop for Recorder {
