@@ -7,9 +7,10 @@ mod common;
 
 use nalgebra::{Rotation2, Vector2};
 use rapier_dem::kernel::{
-    Body, BodyState, ForceField, Forces, FrictionHistory, Model, Pose, RotationRule, Simulation,
-    Twist,
+    Body, BodyState, ForceField, Forces, FrictionHistory, Model, Pose, Twist,
 };
+#[cfg(feature = "parallel")]
+use rapier_dem::kernel::{RotationRule, Simulation};
 
 const MODELS: [Model; 2] = [Model::LammpsDevelop, Model::Fraige];
 

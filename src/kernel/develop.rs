@@ -3,22 +3,22 @@
 //! rules except the rows of [`Corrections`], each shown by a test.
 //!
 //! Per pair of bodies (Fraige, Langston, Matchett, Dodds, Particuology 6, 455, 2008):
-//! 1. **Two disks** ([`disk_disk`]): one normal force along the line of centres; damping and
+//! 1. **Two disks** (`disk_disk`): one normal force along the line of centres; damping and
 //!    friction once the surfaces touch.
 //! 2. **Otherwise** every vertex of each body is measured against the nearest point of the
 //!    other body's core ([`super::nearest`]); a vertex–vertex interaction counts once, and only
-//!    if each vertex is the other's nearest feature ([`vertex_against_core`]). An interaction
+//!    if each vertex is the other's nearest feature (`vertex_against_core`). An interaction
 //!    with R ≥ EPS·rmin is a *cohesive-zone* interaction: its unscaled cohesion acts at once,
 //!    at the two core points. One with R < EPS·rmin is a *contact*.
-//! 3. **Applied contacts** ([`choose_contacts`]): of the contacts, the two farthest apart
+//! 3. **Applied contacts** (`choose_contacts`): of the contacts, the two farthest apart
 //!    along the first one's tangent (δ_a, measured between vertex positions), whose distance
 //!    scales the cohesion by j_a = max(δ_a/(2·delta_ua), 1) (Eq. 5); else the deepest. A third
 //!    contact gets neither force nor energy.
-//! 4. **Contact force** ([`contact_force`]): f_e + j_a·f_c along the normal (Eq. 1, the normal
+//! 4. **Contact force** (`contact_force`): f_e + j_a·f_c along the normal (Eq. 1, the normal
 //!    law in [`super::law::normal_force`]), at the contact point midway between the rounded
 //!    surfaces; damping −c_n·v_n − c_t·v_t there; friction (Eq. 4)
-//!    −min(μ·f_e, c_t·|v_t|)·v̂_t ([`damping_friction`]).
-//! 5. **Friction history** ([`spring_friction`]): instead of the Coulomb term, one tangential
+//!    −min(μ·f_e, c_t·|v_t|)·v̂_t (`damping_friction`).
+//! 5. **Friction history** (`spring_friction`): instead of the Coulomb term, one tangential
 //!    spring per pair at the elastic-force-weighted contact point, rotated into the new tangent
 //!    plane keeping its length, stretched by v_t·dt, capped at μ·Σf_e.
 //! 6. **Work**: the j_a excess (w_ja) and damping + friction (w_diss), per body, for the

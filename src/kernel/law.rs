@@ -34,7 +34,7 @@ pub fn shift_normal_law(r: f64, k_n: f64, k_na: f64, cutoff: f64) -> (f64, f64) 
 /// ≤ 0) scalar forces at j_a = 1, and the energy.
 ///
 /// f_e = −k_n·R for R < 0 (overlap); f_c = −k_na·(r_c − R) for R ≤ r_c, the overlap of the
-/// cohesive zones, which keeps growing when the surfaces deform; e = ½k_n·R²·[R < 0] −
+/// cohesive zones, which keeps growing when the surfaces deform; e = ½k_n·R²·𝟙(R < 0) −
 /// ½k_na·(r_c − R)², continuous and zero at r_c; nothing beyond r_c.
 #[inline]
 pub fn normal_force(r: f64, k_n: f64, k_na: f64, cutoff: f64) -> (f64, f64, f64) {

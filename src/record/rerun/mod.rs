@@ -1,6 +1,6 @@
 //! Rerun `.rrd` recordings of DEM runs (feature `rerun`, Rerun SDK 0.36.3).
 //!
-//! A [`Recorder`] is fed plain [`Frame`]s, so kernel and Rapier runs record alike:
+//! A [`Recorder`] is fed plain [`Frame`](crate::record::Frame)s, so kernel and Rapier runs record alike:
 //! ```no_run
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
 //! use rapier_dem::record::{rerun::Recorder, SceneInfo};
