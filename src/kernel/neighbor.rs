@@ -2,7 +2,7 @@
 
 use nalgebra::Vector2;
 
-use super::periodic::{lists_image_pair, PeriodicBox};
+use super::periodic::{lists_image_pair, PeriodicBox, MAX_IMAGES_PER_AXIS};
 
 /// A Verlet list of candidate pairs (i < j), sorted, rebuilt only when some body has moved
 /// more than half the skin since the last build.
@@ -285,15 +285,28 @@ impl VerletList {
             lo = lo.inf(c);
             hi = hi.sup(c);
         }
+        // On a periodic axis the extent stops MAX_IMAGES_PER_AXIS periods beyond the box, and
+        // a body outside the window gets no images: a centre far outside the box (a user's
+        // unwrapped pose; the integrators wrap every body into it) would otherwise make the
+        // images per body unbounded. Bodies in the box leave the extent as it is.
+        let l = pbox.length();
+        for a in 0..2 {
+            if pbox.periodic[a] {
+                let out = MAX_IMAGES_PER_AXIS as f64 * l[a];
+                lo[a] = lo[a].max(pbox.lo[a] - out);
+                hi[a] = hi[a].min(pbox.hi[a] + out);
+            }
+        }
         // The images within `margin` of the bodies' extent (every image a body can reach).
         let (win_lo, win_hi) = (lo.add_scalar(-margin), hi.add_scalar(margin));
-        let l = pbox.length();
         let range = pbox.shift_range(hi.x.max(hi.y) - lo.x.min(lo.y) + margin);
         self.points.clear();
         self.points.extend_from_slice(centers);
         self.ghosts.clear();
         for (k, &c) in centers.iter().enumerate() {
-            if !finite(&c) {
+            if !finite(&c)
+                || (0..2).any(|a| pbox.periodic[a] && !(c[a] >= win_lo[a] && c[a] <= win_hi[a]))
+            {
                 continue;
             }
             let mut s_lo = [0i32; 2];

@@ -111,10 +111,13 @@ impl PeriodicBox {
 
     /// One step of LAMMPS's `pbc()` (a body moves less than a period per step): x < lo gets
     /// L added, then x ≥ hi gets L taken away and x = max(x, lo), with the image counts.
+    /// A body still outside the box after that (it moved more than a period in one step: a
+    /// blow-up, a teleport) is wrapped the whole way, as [`Self::wrap_initial`] does.
     /// Returns whether the body was moved.
     #[inline]
     pub fn wrap_step(&self, x: &mut Vector2<f64>, image: &mut [i32; 2]) -> bool {
         let mut moved = false;
+        let mut outside = false;
         for a in 0..2 {
             if !self.periodic[a] {
                 continue;
@@ -131,6 +134,10 @@ impl PeriodicBox {
                 image[a] = image[a].saturating_add(1);
                 moved = true;
             }
+            outside |= x[a] < self.lo[a] || x[a] >= self.hi[a];
+        }
+        if outside {
+            *x = self.wrap_initial(*x, image);
         }
         moved
     }
