@@ -2,15 +2,29 @@
 //! found to break the program's contract, minimised, as a named test: each ran into a panic,
 //! a hang or a non-finite output before its fix and must now give exit 0 with finite numbers
 //! or exit 2 (the CLI), or `Ok` with finite states or a typed error (the API).
+//!
+//! The CLI cases need the `cli` feature, the stage cases `f64` (they run in the plugin-only
+//! build too), the kernel cases nothing.
 
+#[cfg(feature = "cli")]
 #[path = "common/fuzz.rs"]
 mod fuzz;
+#[cfg(feature = "cli")]
+#[path = "common/fuzz_loop.rs"]
+mod fuzz_loop;
 
+#[cfg(feature = "f64")]
+#[path = "common/rapier_world.rs"]
+mod rapier_world;
+
+#[cfg(feature = "cli")]
 use fuzz::{check_contract, run_cli, scratch};
 use nalgebra::Vector2;
+#[cfg(feature = "cli")]
 use serde_json::{json, Value};
 
 /// Runs `rapier-dem VERB` on `scene` with every engine given, asserting the contract.
+#[cfg(feature = "cli")]
 fn cli_ok(name: &str, verb: &str, scene: &Value, engines: &[&str]) -> Vec<Option<Value>> {
     let dir = scratch(&format!("regress-{name}"));
     let mut out = vec![];
@@ -36,6 +50,7 @@ fn cli_ok(name: &str, verb: &str, scene: &Value, engines: &[&str]) -> Vec<Option
 /// step hung with a growing heap (800 MB after a minute), for every engine. Now a body still
 /// out of the box after LAMMPS's one-period wrap is wrapped the whole way, and the list's window
 /// stops 64 periods beyond the box.
+#[cfg(feature = "cli")]
 #[test]
 fn periodic_blow_up_beyond_a_period_per_step() {
     let scene = json!({
@@ -162,4 +177,341 @@ fn far_poses_in_a_periodic_box_finish() {
         );
     }
     assert!(sim.image(1)[0] > 900_000, "{:?}", sim.image(1));
+}
+
+/// The stage cases: a world as `tests/fuzz_stage.rs` builds it.
+#[cfg(feature = "f64")]
+mod stage {
+    use super::rapier_world::World;
+    use nalgebra::Vector2;
+    use rapier2d_f64::prelude::*;
+    use rapier_dem::kernel::{
+        CoeffTable, Model, PairCoeff, PairStyle, PeriodicBox, RoundedPolygon,
+    };
+    use rapier_dem::rapier::f64::{DemCollider, DemHandle, DemStage};
+    use rapier_dem::rapier::{DemError, DemSettings};
+
+    /// The fuzzer's minimal stage: the corrected law, no damping, k_n 10.
+    fn bare(model: Model, cutoff: f64, k_na: f64) -> DemStage {
+        let style = PairStyle {
+            c_n: 0.0,
+            c_t: 0.0,
+            mu: 0.0,
+            delta_ua: 0.05,
+            cutoff,
+        };
+        DemStage::with_table(
+            model,
+            style,
+            CoeffTable::new(1, PairCoeff { k_n: 10.0, k_na }),
+            DemSettings::default(),
+        )
+    }
+
+    fn insert(
+        w: &mut World,
+        dem: &mut DemStage,
+        shape: RoundedPolygon,
+        at: (f64, f64),
+        fixed: bool,
+    ) -> DemHandle {
+        let b = if fixed {
+            RigidBodyBuilder::fixed()
+        } else {
+            RigidBodyBuilder::dynamic()
+        };
+        dem.insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            b.translation(Vector::new(at.0, at.1)),
+            DemCollider::new(shape, 0.1),
+        )
+        .unwrap()
+    }
+
+    fn disk(r: f64) -> RoundedPolygon {
+        RoundedPolygon::disk(r).unwrap()
+    }
+
+    fn remove(w: &mut World, dem: &mut DemStage, key: impl rapier_dem::rapier::f64::GrainKey) {
+        dem.remove_body(
+            key,
+            &mut w.bodies,
+            &mut w.islands,
+            &mut w.colliders,
+            &mut w.impulse_joints,
+            &mut w.multibody_joints,
+            &mut w.soft_bodies,
+        )
+        .unwrap();
+    }
+
+    /// fuzz_stage: a velocity of NaN set by the user before the first step came back from
+    /// `state` as `Ok` (before a grain's first step the velocities are Rapier's as given), and
+    /// a finite velocity whose kinetic energy overflows gave `energies` an infinite `Ok`. Both
+    /// are `DemError::NonFinite` now.
+    #[test]
+    fn state_and_energies_refuse_non_finite_numbers() {
+        let mut w = World::new(1e-4, Vector::new(0.0, -9.81));
+        let mut dem = bare(Model::Fraige, 0.0, 0.0);
+        let g = insert(&mut w, &mut dem, disk(0.05), (0.0, 0.0), false);
+        w.bodies[g.body].set_linvel(Vector::new(0.0, f64::NAN), true);
+        assert!(matches!(
+            dem.evaluate(&w.bodies),
+            Err(DemError::NonFinite {
+                what: "velocity",
+                ..
+            })
+        ));
+        let s = dem.state(g, &w.bodies, w.gravity, 1e-3);
+        assert!(
+            matches!(
+                s,
+                Err(DemError::NonFinite {
+                    index: 0,
+                    what: "velocity",
+                    ..
+                })
+            ),
+            "{s:?}"
+        );
+        w.bodies[g.body].set_linvel(Vector::new(0.0, 1e200), true);
+        let e = dem.energies(&w.bodies, w.gravity, 1e-3);
+        assert!(
+            matches!(
+                e,
+                Err(DemError::NonFinite {
+                    index: 0,
+                    what: "kinetic energy",
+                    ..
+                })
+            ),
+            "{e:?}"
+        );
+    }
+
+    /// fuzz_stage: a grain spun to 1e308 rad per time unit by the user: the Richardson
+    /// rotation update gave a NaN rotation and the step returned `Ok`. A step now checks the
+    /// states it leaves.
+    #[test]
+    fn a_step_that_overflows_the_rotation_is_an_error() {
+        let mut w = World::new(1e-4, Vector::new(0.0, -9.81));
+        let mut dem = bare(Model::Fraige, 0.0, 0.0);
+        insert(&mut w, &mut dem, disk(0.05), (0.0, 0.0), false);
+        let g = insert(&mut w, &mut dem, disk(0.05), (0.0, 0.0), false);
+        w.bodies[g.body].set_angvel(1e308, true);
+        let r = w.step(&mut dem);
+        assert!(
+            matches!(
+                r,
+                Err(DemError::NonFinite {
+                    index: 1,
+                    what: "rotation",
+                    ..
+                })
+            ),
+            "{r:?}"
+        );
+    }
+
+    /// fuzz_stage: a fixed grain of rounded radius 1e30 in a periodic box (y, 6.9 long): the
+    /// periodic Verlet list looped over 1e29 periods (a hang). A box below 1/64 of the
+    /// interaction reach is refused at the evaluation now (as scene files refuse it), a box
+    /// whose public fields make no box too, and the list's images stop at 131 periods.
+    #[test]
+    fn a_periodic_box_far_below_the_reach_is_refused() {
+        let mut w = World::new(1e-3, Vector::new(0.0, -9.81));
+        let mut dem = bare(Model::Lammps2025, 0.066, 45.0);
+        insert(&mut w, &mut dem, disk(0.6), (1.45, -2.08), false);
+        insert(
+            &mut w,
+            &mut dem,
+            RoundedPolygon::rod(1.47, 1e30).unwrap(),
+            (2.3, -1.0),
+            true,
+        );
+        let pbox = PeriodicBox::new(
+            Vector2::new(-0.36, -0.43),
+            Vector2::new(5.2, 6.46),
+            [false, true],
+        )
+        .unwrap();
+        dem.set_periodic_box(Some(pbox));
+        let t0 = std::time::Instant::now();
+        let r = w.step(&mut dem);
+        assert!(matches!(r, Err(DemError::Param(_))), "{r:?}");
+        assert!(t0.elapsed().as_secs_f64() < 5.0);
+        // Unchecked fields: hi < lo, NaN.
+        for (lo, hi) in [((0.0, 0.0), (-1.0, 2.0)), ((f64::NAN, 0.0), (1.0, 1.0))] {
+            dem.set_periodic_box(Some(PeriodicBox {
+                lo: Vector2::new(lo.0, lo.1),
+                hi: Vector2::new(hi.0, hi.1),
+                periodic: [true, true],
+            }));
+            let r = dem.evaluate(&w.bodies);
+            assert!(matches!(r, Err(DemError::Param(_))), "{r:?}");
+        }
+        // The kernel's own list, without the stage's check, finishes.
+        use rapier_dem::kernel::{Body, ForceField, Pose, Twist};
+        let bodies = vec![
+            Body::new(disk(0.6), 1.0).unwrap(),
+            Body::new(RoundedPolygon::rod(1.47, 1e30).unwrap(), 1.0).unwrap(),
+        ];
+        let mut field = ForceField::new(
+            Model::Lammps2025,
+            *dem.style(),
+            CoeffTable::new(
+                1,
+                PairCoeff {
+                    k_n: 10.0,
+                    k_na: 45.0,
+                },
+            ),
+            &bodies,
+            &[0.0, 0.0],
+            0.1,
+        );
+        field.set_periodic(Some(pbox));
+        let t0 = std::time::Instant::now();
+        field.compute(
+            &[
+                Pose::at(Vector2::new(1.45, -0.08)),
+                Pose::at(Vector2::new(2.3, 1.0)),
+            ],
+            &[Twist::default(); 2],
+        );
+        assert!(t0.elapsed().as_secs_f64() < 5.0, "{:?}", t0.elapsed());
+    }
+
+    /// fuzz_stage: two touching disks stepped once, then both removed: the next step
+    /// panicked (index out of bounds) on the pair list of the grains that were gone, because
+    /// an empty field was never rebuilt. `invalidate` drops the pairs now.
+    #[test]
+    fn a_step_after_every_grain_is_removed() {
+        let mut w = World::new(1e-4, Vector::new(0.0, -9.81));
+        let mut dem = bare(Model::Fraige, 0.0, 0.0);
+        let a = insert(
+            &mut w,
+            &mut dem,
+            disk(0.05),
+            (1.8064187320286027, 0.0),
+            false,
+        );
+        insert(
+            &mut w,
+            &mut dem,
+            disk(0.3171389288338861),
+            (2.083045791111341, 0.0),
+            false,
+        );
+        w.step(&mut dem).unwrap();
+        assert_eq!(dem.candidate_pairs().len(), 1);
+        remove(&mut w, &mut dem, a);
+        remove(&mut w, &mut dem, 0usize);
+        w.step(&mut dem).unwrap();
+        assert!(dem.is_empty() && dem.candidate_pairs().is_empty());
+        assert_eq!(dem.forces().map(|f| f.force.len()), Some(0));
+    }
+
+    /// fuzz_stage: `k_na` = f64::MAX (in range: finite and >= 0) and a grain of rounded radius
+    /// 1e30 overlapping the others: the forces stayed finite but the pair energy overflowed,
+    /// and the step returned `Ok` with an infinite energy. `DemError::NonFiniteEnergy` now.
+    #[test]
+    fn an_overflowing_pair_energy_is_an_error() {
+        let mut w = World::new(1e-4, Vector::new(0.0, -9.81));
+        let mut dem = bare(Model::Lammps2025, 0.1554731753739586, f64::MAX);
+        insert(&mut w, &mut dem, disk(0.05), (0.0, 0.0), false);
+        insert(
+            &mut w,
+            &mut dem,
+            disk(0.05),
+            (2.250094449571849, 0.0),
+            false,
+        );
+        insert(
+            &mut w,
+            &mut dem,
+            RoundedPolygon::rod(0.1, 1e30).unwrap(),
+            (0.0, -2.83),
+            true,
+        );
+        let r = w.step(&mut dem);
+        assert!(
+            matches!(
+                r,
+                Err(DemError::NonFiniteEnergy {
+                    what: "pair energy",
+                    ..
+                })
+            ),
+            "{r:?}"
+        );
+        assert!(dem.pair_energy().is_finite());
+    }
+
+    /// fuzz_stage: a grain at x = 1e308 in a box periodic in y touches its own image: the
+    /// contact point, midway between the surfaces, overflowed to infinity. The midpoint is
+    /// taken in halves when the sum overflows.
+    #[test]
+    fn a_contact_point_near_the_largest_coordinate_is_finite() {
+        let mut w = World::new(1e-4, Vector::new(0.0, -9.81));
+        let mut dem = bare(Model::Fraige, 0.1860550329097684, 0.0);
+        let pbox = PeriodicBox::new(
+            Vector2::new(0.0, 0.0),
+            Vector2::new(1.0, 1.9224523312982935),
+            [false, true],
+        )
+        .unwrap();
+        dem.set_periodic_box(Some(pbox));
+        let rect =
+            RoundedPolygon::rectangle(0.4966030879647052, 1.4101294937280535, 0.13980472251451936)
+                .unwrap();
+        dem.insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            RigidBodyBuilder::dynamic()
+                .translation(Vector::new(1e308, 0.0))
+                .rotation(0.22971342640173334),
+            DemCollider::new(rect, 0.1),
+        )
+        .unwrap();
+        dem.evaluate(&w.bodies).unwrap();
+        let contacts: Vec<_> = dem.contacts().collect();
+        assert!(!contacts.is_empty());
+        for c in contacts {
+            assert!(c.point.x.is_finite() && c.point.y.is_finite(), "{c:?}");
+            assert!((c.point.x / 1e308 - 1.0).abs() < 1e-2, "{c:?}");
+        }
+    }
+
+    /// fuzz_stage: `set_settings` with the default skin (`verlet_skin: None`) on a grain of
+    /// length 1e308, whose default skin is not finite: refused, but the settings had already
+    /// changed. A refused change changes nothing now.
+    #[test]
+    fn a_refused_set_settings_changes_nothing() {
+        let mut w = World::new(1e-4, Vector::new(0.0, -9.81));
+        let mut dem = bare(Model::Fraige, 0.0, 0.0);
+        let first = DemSettings {
+            verlet_skin: Some(0.0),
+            record_contacts: false,
+            threads: 0,
+            ..DemSettings::default()
+        };
+        dem.set_settings(first).unwrap();
+        let rod = RoundedPolygon::rod(1e308, 0.02).unwrap();
+        dem.insert_body(
+            &mut w.bodies,
+            &mut w.colliders,
+            RigidBodyBuilder::dynamic(),
+            DemCollider::new(rod, 0.1).izz(0.01),
+        )
+        .unwrap();
+        w.step(&mut dem).unwrap();
+        let r = dem.set_settings(DemSettings {
+            verlet_skin: None,
+            ..first
+        });
+        assert!(r.is_err(), "{r:?}");
+        assert_eq!(*dem.settings(), first);
+    }
 }

@@ -17,6 +17,8 @@
 
 #[path = "common/fuzz.rs"]
 mod fuzz;
+#[path = "common/fuzz_loop.rs"]
+mod fuzz_loop;
 
 use fuzz::{check_contract, mutation, run_cli, scratch, Mutation, J};
 use proptest::prelude::*;
@@ -262,7 +264,7 @@ fn check(dir: &std::path::Path, case: Case) -> Result<(), TestCaseError> {
 #[test]
 fn fuzz_runs_of_small_scenes() {
     let dir = scratch("fuzz-run");
-    let n = fuzz::fuzz(
+    let n = fuzz_loop::fuzz(
         "fuzz_run",
         case(),
         32,

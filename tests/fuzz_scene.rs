@@ -16,6 +16,8 @@
 
 #[path = "common/fuzz.rs"]
 mod fuzz;
+#[path = "common/fuzz_loop.rs"]
+mod fuzz_loop;
 
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -118,7 +120,7 @@ fn check(dir: &std::path::Path, case: Case) -> Result<(), TestCaseError> {
 #[test]
 fn fuzz_forces_on_mutated_scenes() {
     let dir = scratch("fuzz-scene");
-    let n = fuzz::fuzz("fuzz_scene", case(), 64, |c| c.text(), |c| check(&dir, c));
+    let n = fuzz_loop::fuzz("fuzz_scene", case(), 64, |c| c.text(), |c| check(&dir, c));
     let _ = std::fs::remove_dir_all(&dir);
     assert!(n > 0);
 }

@@ -405,6 +405,9 @@ fn rapier_error(path: &str, e: crate::rapier::DemError) -> CliError {
         | crate::rapier::DemError::NonFiniteInput { index, .. } => {
             CliError::NonFinite(format!("{path}: bodies[{index}]: {e}"))
         }
+        crate::rapier::DemError::NonFiniteEnergy { .. } => {
+            CliError::NonFinite(format!("{path}: {e}"))
+        }
         e => CliError::Scene(SceneError::Invalid {
             file: path.to_string(),
             path: "bodies".into(),

@@ -64,7 +64,13 @@ pub fn surface_midpoint(
     r_a: f64,
     r_b: f64,
 ) -> Vector2<f64> {
-    ((p_a - n * r_a) + (p_b + n * r_b)) * 0.5
+    let m = ((p_a - n * r_a) + (p_b + n * r_b)) * 0.5;
+    if m.x.is_finite() && m.y.is_finite() {
+        m
+    } else {
+        // Points near ±f64::MAX: the sum overflows, its halves do not.
+        p_a * 0.5 - n * (0.5 * r_a) + (p_b * 0.5 + n * (0.5 * r_b))
+    }
 }
 
 /// The unit vector along `delta` (zero for a zero vector).

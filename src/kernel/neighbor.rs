@@ -99,9 +99,12 @@ impl VerletList {
         self.builds
     }
 
-    /// Forces a rebuild at the next [`Self::update`].
+    /// Forces a rebuild at the next [`Self::update`]; the pairs go now (with no body left
+    /// there is nothing to rebuild, and the old pairs would name bodies that are gone).
     pub fn invalidate(&mut self) {
         self.anchor.clear();
+        self.pairs.clear();
+        self.shifts.clear();
     }
 
     /// Rebuilds the list if needed; returns true if it did.
@@ -299,7 +302,13 @@ impl VerletList {
         }
         // The images within `margin` of the bodies' extent (every image a body can reach).
         let (win_lo, win_hi) = (lo.add_scalar(-margin), hi.add_scalar(margin));
-        let range = pbox.shift_range(hi.x.max(hi.y) - lo.x.min(lo.y) + margin);
+        // At most 2·MAX_IMAGES_PER_AXIS + 3 periods on an axis: more than a box of 1/64 of
+        // the interaction reach needs (the scene parser and the Rapier stage refuse smaller
+        // boxes; here the images stop there, so a build stays bounded).
+        let mut range = pbox.shift_range(hi.x.max(hi.y) - lo.x.min(lo.y) + margin);
+        for r in &mut range {
+            *r = (*r).min(2 * MAX_IMAGES_PER_AXIS + 3);
+        }
         self.points.clear();
         self.points.extend_from_slice(centers);
         self.ghosts.clear();

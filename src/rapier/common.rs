@@ -64,7 +64,16 @@ pub enum DemError {
         /// Its rigid body, as raw `(index, generation)` parts.
         body: (u32, u32),
         /// What is not finite: `position`, `rotation`, `velocity`, `angular velocity`,
-        /// `force` or `torque`.
+        /// `force`, `torque` or `kinetic energy` (finite velocities whose energy overflows).
+        what: &'static str,
+        /// Steps taken by the stage when it was found.
+        step: u64,
+    },
+    /// The pair energy or a work tally of the evaluation is not finite (the coefficients,
+    /// overlaps or velocities overflow) although every force is; nothing was applied.
+    #[error("the {what} is not finite at step {step} (the coefficients or the state overflow)")]
+    NonFiniteEnergy {
+        /// `pair energy`, `work of the j_a excess` or `work of damping and friction`.
         what: &'static str,
         /// Steps taken by the stage when it was found.
         step: u64,

@@ -401,7 +401,9 @@ impl ForceField {
     /// images of the others (and their own) across each periodic boundary, with the roles
     /// LAMMPS gives such pairs; the caller wraps the centres into the box
     /// ([`PeriodicBox::wrap_step`], as [`crate::kernel::Simulation`] does). The per-body data
-    /// stays in input order (no spatial reordering).
+    /// stays in input order (no spatial reordering). A periodic length below 1/64 of the
+    /// interaction reach (which scene files and the Rapier stage refuse) gets images up to
+    /// 131 periods away only, and a centre more than 64 periods out of the box none.
     pub fn set_periodic(&mut self, pbox: Option<PeriodicBox>) {
         self.neighbors
             .set_periodic(pbox.filter(|b| b.any_periodic()));

@@ -130,12 +130,35 @@ impl DemStage {
             velocity += (f.force[k] + user + g) * (half / e.body.mass);
             omega += (f.torque[k] + user_torque) * (half / e.body.izz);
         }
-        Ok(BodyState {
+        let state = BodyState {
             center: vec64(rb.translation()),
             theta: e.theta0 + e.phi(),
             velocity,
             omega,
-        })
+        };
+        // A state the user made non-finite (a velocity set before the first step, ...) or
+        // that overflows in the synchronisation is an error, not NaN in the output.
+        let finite2 = |v: Vector2<f64>| v.x.is_finite() && v.y.is_finite();
+        let bad = if !finite2(state.center) {
+            Some("position")
+        } else if !state.theta.is_finite() {
+            Some("rotation")
+        } else if !finite2(state.velocity) {
+            Some("velocity")
+        } else if !state.omega.is_finite() {
+            Some("angular velocity")
+        } else {
+            None
+        };
+        match bad {
+            Some(what) => Err(DemError::NonFinite {
+                index: k,
+                body: raw_body(e.handle.body),
+                what,
+                step: self.steps,
+            }),
+            None => Ok(state),
+        }
     }
 
     /// Synchronised states of all grains into `out` (cleared first; reuses its capacity), from
@@ -177,6 +200,15 @@ impl DemStage {
             let s = self.state(k, bodies, gravity, dt)?;
             e.translational += 0.5 * b.mass * s.velocity.norm_squared();
             e.rotational += 0.5 * b.izz * s.omega * s.omega;
+            if !(e.translational.is_finite() && e.rotational.is_finite()) {
+                // Finite velocities whose kinetic energy overflows.
+                return Err(DemError::NonFinite {
+                    index: k,
+                    body: raw_body(self.entries[k].handle.body),
+                    what: "kinetic energy",
+                    step: self.steps,
+                });
+            }
         }
         Ok(e)
     }

@@ -160,14 +160,18 @@ impl DemStage {
             return Err(DemError::GroupChange);
         }
         let skin_changed = settings.verlet_skin != self.settings.verlet_skin;
-        self.settings = settings;
+        let old = std::mem::replace(&mut self.settings, settings);
         let skin = self.skin();
         if let Some(f) = self.field.as_mut() {
+            if skin_changed {
+                // The default skin of grains whose size overflows is not finite: refused.
+                if let Err(e) = f.set_skin(skin) {
+                    self.settings = old;
+                    return Err(e.into());
+                }
+            }
             f.record_contacts = settings.record_contacts;
             f.set_threads(settings.threads);
-            if skin_changed {
-                f.set_skin(skin)?;
-            }
         }
         self.fresh = false;
         Ok(())
@@ -307,7 +311,9 @@ impl DemStage {
     /// moving a body), its image count kept ([`Self::image`]). Ordinary Rapier colliders do
     /// not see the images: a collider within reach of a periodic boundary meets grains only on
     /// its own side ([`Self::periodic_reach_violations`] lists them). The grains already
-    /// registered are wrapped into the box at the next step.
+    /// registered are wrapped into the box at the next step. Evaluations and steps refuse
+    /// (`DemError::Param`) a box that is not valid or whose periodic length is below 1/64 of
+    /// the grains' interaction reach (2 × the largest bounding radius + the cutoff).
     pub fn set_periodic_box(&mut self, pbox: Option<PeriodicBox>) {
         self.periodic = pbox.filter(|b| b.any_periodic());
         if let Some(f) = self.field.as_mut() {
@@ -391,6 +397,47 @@ impl DemStage {
                 / n;
             (0.2 * mean).max(1e-3 * self.style.cutoff.max(1.0))
         })
+    }
+
+    /// The periodic box must be valid (its fields are public) and no shorter on a periodic
+    /// axis than 1/64 of the grains' interaction reach, 2 × the largest bounding radius + the
+    /// cutoff (as scene files: a smaller box needs too many images).
+    pub(super) fn check_periodic(&self) -> Result<(), DemError> {
+        let Some(b) = self.periodic else {
+            return Ok(());
+        };
+        let bad = |value: f64, rule: &'static str| {
+            Err(DemError::Param(crate::kernel::ParamError {
+                name: "periodic box length",
+                value,
+                rule,
+            }))
+        };
+        if PeriodicBox::new(b.lo, b.hi, b.periodic).is_err() {
+            return bad(
+                (b.hi - b.lo).min(),
+                "finite bounds with hi > lo on both axes (PeriodicBox::new)",
+            );
+        }
+        let reach = 2.0
+            * self
+                .entries
+                .iter()
+                .map(|e| e.body.shape.bounding_radius())
+                .fold(0.0, f64::max)
+            + self.style.cutoff;
+        let l = b.length();
+        for a in 0..2 {
+            if b.periodic[a]
+                && reach / l[a] > crate::kernel::periodic::MAX_IMAGES_PER_AXIS as f64
+            {
+                return bad(
+                    l[a],
+                    "at least 1/64 of the interaction reach (2 × the largest bounding radius + cutoff)",
+                );
+            }
+        }
+        Ok(())
     }
 
     /// Builds the force field of the registered grains (at the first evaluation, or after a

@@ -26,6 +26,7 @@ impl DemStage {
     /// Evaluating the same state again (no step, no change in Rapier since) reuses the last
     /// result, so friction-history springs advance exactly once per step.
     pub fn evaluate(&mut self, bodies: &RigidBodySet) -> Result<(), DemError> {
+        self.check_periodic()?;
         self.ensure_field()?;
         let mut same = self.fresh;
         for (k, e) in self.entries.iter_mut().enumerate() {
@@ -116,13 +117,36 @@ impl DemStage {
                     step: self.steps,
                 });
             }
+            let overflow = |what| DemError::NonFiniteEnergy {
+                what,
+                step: self.steps,
+            };
+            if !f.energy.is_finite() {
+                self.fresh = false;
+                self.evaluated = false;
+                return Err(overflow("pair energy"));
+            }
             // Rapier's velocities are the half-step ones, v(n−½), as the tallies need.
             if self.pending_dt > 0.0 {
                 let entries = &self.entries;
+                let before = (self.work.w_ja, self.work.w_diss);
                 self.work
                     .advance(field.forces(), &self.twists, self.pending_dt, |k| {
                         entries.get(k).is_some_and(|e| e.dynamic)
                     });
+                let bad = if !self.work.w_ja.is_finite() {
+                    Some("work of the j_a excess")
+                } else if !self.work.w_diss.is_finite() {
+                    Some("work of damping and friction")
+                } else {
+                    None
+                };
+                if let Some(what) = bad {
+                    (self.work.w_ja, self.work.w_diss) = before;
+                    self.fresh = false;
+                    self.evaluated = false;
+                    return Err(overflow(what));
+                }
             } else {
                 self.work.start(field.forces());
             }
@@ -223,15 +247,44 @@ impl DemStage {
         self.steps += 1;
         self.fresh = false;
         self.pending_dt = dt;
-        match quarantined {
-            None => Ok(()),
-            Some(index) => Err(DemError::NonFinite {
+        if let Some(index) = quarantined {
+            return Err(DemError::NonFinite {
                 index,
                 body: raw_body(self.entries[index].handle.body),
                 what: "state (Rapier rolled the grain back and disabled it)",
                 step: self.steps,
-            }),
+            });
         }
+        // A state that went non-finite in the step without Rapier's quarantine (an overflow of
+        // the rotation update, of a velocity the user set) is the same error: the lowest grain.
+        for (k, e) in self.entries.iter().enumerate() {
+            let Some(rb) = bodies.get(e.handle.body) else {
+                continue;
+            };
+            let finite2 = |v: Vector2<f64>| v.x.is_finite() && v.y.is_finite();
+            let z = rb.rotation();
+            let what = if !finite2(vec64(rb.translation())) {
+                "position"
+            } else if !(z.re.is_finite() && z.im.is_finite()) {
+                "rotation"
+            } else if rb.is_fixed() {
+                // A fixed grain's velocities are not used (zero to the law).
+                continue;
+            } else if !finite2(vec64(rb.linvel())) {
+                "velocity"
+            } else if !rb.angvel().is_finite() {
+                "angular velocity"
+            } else {
+                continue;
+            };
+            return Err(DemError::NonFinite {
+                index: k,
+                body: raw_body(e.handle.body),
+                what,
+                step: self.steps,
+            });
+        }
+        Ok(())
     }
 
     /// One DEM step through Rapier: force stage, `PhysicsPipeline::step` with the DEM hooks
