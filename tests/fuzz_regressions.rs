@@ -94,6 +94,45 @@ fn periodic_blow_up_beyond_a_period_per_step() {
     }
 }
 
+/// fuzz_run: `dt` = 1e308 with 2 steps: every state stayed finite, but the snapshot time
+/// step·dt overflowed and was printed as `null` (exit 0). Refused now: steps × dt must be
+/// finite.
+#[cfg(feature = "cli")]
+#[test]
+fn a_run_whose_time_overflows_is_refused() {
+    let scene = json!({
+        "bodies": [
+            {"center": [0.0, 0.0], "fixed": true, "mass": 1.0, "rounded_radius": 0.01,
+             "vertices": [[0.1, 0.0], [-0.04999999999999998, 0.08660254037844388],
+                          [-0.050000000000000044, -0.08660254037844384]]},
+            {"center": [2.0255000918940542, 0.0], "mass": 1.0, "rounded_radius": 1.0,
+             "vertices": [[0.0, 0.0]]}
+        ],
+        "box": {"hi": [0.5, 0.5], "lo": [-0.5, -0.5], "periodic": [false, true]},
+        "dt": 1e308,
+        "params": {"c_n": 1.0, "c_t": 1.0, "cutoff": 0.0, "delta_ua": 1.0, "k_n": 1.0,
+                   "k_na": 0.0, "mu": 0.0},
+        "snapshot_every": 1, "steps": 2
+    });
+    for out in cli_ok(
+        "time-overflow",
+        "run",
+        &scene,
+        &["kernel", "rapier", "rapier-f32"],
+    ) {
+        assert!(out.is_none(), "accepted: {out:?}");
+    }
+    // One step of 1e308 is a finite time: run (the contract holds, whatever the state does).
+    let mut one = scene.clone();
+    one["steps"] = json!(1);
+    cli_ok(
+        "time-one-step",
+        "run",
+        &one,
+        &["kernel", "rapier", "rapier-f32"],
+    );
+}
+
 /// The same failure through the kernel API: a body given far outside a periodic box (a user's
 /// unwrapped pose, 1e300 or 1e6 periods away) costs no more than a body in it, and a
 /// simulation whose body jumps by 1e6 periods in one step wraps it back into the box.

@@ -526,6 +526,12 @@ impl Scene {
             .dt
             .ok_or_else(|| cx.invalid("dt", "missing: required to run"))?;
         let dt = cx.at_least("dt", dt, 0.0, true)?;
+        if !(steps as f64 * dt).is_finite() {
+            return Err(cx.invalid(
+                "dt",
+                format!("{steps} steps of {dt} overflow the time (steps × dt must be finite)"),
+            ));
+        }
         let every = self
             .snapshot_every
             .ok_or_else(|| cx.invalid("snapshot_every", "missing: required to run"))?;
