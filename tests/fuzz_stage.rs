@@ -153,6 +153,9 @@ impl Parry {
     }
 }
 
+/// Friction history: k_t of `pair_coeff * *` and per type pair overrides.
+type HistorySpec = (Option<f64>, Vec<((u32, u32), f64)>);
+
 /// One call a user makes.
 #[derive(Debug, Clone)]
 enum Op {
@@ -210,7 +213,7 @@ enum Op {
         threads: usize,
         group: Option<u8>,
     },
-    History(Option<(Option<f64>, Vec<((u32, u32), f64)>)>),
+    History(Option<HistorySpec>),
     Periodic(Option<(f64, f64, f64, f64, bool, bool, bool)>),
     Force {
         target: Index,

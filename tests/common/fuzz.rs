@@ -102,14 +102,9 @@ impl J {
 
     /// Paths (child indices) of every node, preorder, with the key that leads to it (the
     /// member key, or "" for array elements and the root).
-    fn paths(&self) -> Vec<(Vec<usize>, String, NodeKind)> {
+    fn paths(&self) -> Vec<Node> {
         let mut out = vec![];
-        fn walk(
-            j: &J,
-            path: &mut Vec<usize>,
-            key: &str,
-            out: &mut Vec<(Vec<usize>, String, NodeKind)>,
-        ) {
+        fn walk(j: &J, path: &mut Vec<usize>, key: &str, out: &mut Vec<Node>) {
             out.push((path.clone(), key.to_string(), NodeKind::of(j)));
             match j {
                 J::Arr(a) => {
@@ -145,6 +140,9 @@ impl J {
         j
     }
 }
+
+/// A node of a tree: its path (child indices), the key that leads to it, its kind.
+type Node = (Vec<usize>, String, NodeKind);
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum NodeKind {
@@ -527,7 +525,7 @@ impl Mutation {
                 false
             }
         };
-        let pick = |i: &Index, pred: &dyn Fn(&(Vec<usize>, String, NodeKind)) -> bool| {
+        let pick = |i: &Index, pred: &dyn Fn(&Node) -> bool| {
             let c: Vec<_> = all.iter().filter(|n| pred(n) && !protected(&n.0)).collect();
             (!c.is_empty()).then(|| c[i.index(c.len())].0.clone())
         };
