@@ -118,6 +118,9 @@ enum Command {
         #[arg(long, value_name = "MODEL")]
         model: Option<String>,
     },
+    /// A long run of a scene (e.g. benches/soak/pile_1000.json): finiteness, resident
+    /// memory at step 1,000 and at the end, drift of KE + PE + PE_gravity - w_ja - w_diss.
+    Soak(SoakArgs),
     /// Integrate the scene as `run` does and write a Rerun recording (.rrd).
     #[cfg(feature = "rerun")]
     Record {
@@ -134,6 +137,25 @@ enum Command {
         #[arg(long, value_name = "K")]
         every: Option<u64>,
     },
+}
+
+/// The options of `rapier-dem soak`.
+#[derive(clap::Args)]
+struct SoakArgs {
+    /// Scene file.
+    scene: String,
+    /// Integrator.
+    #[arg(long, value_enum, default_value = "kernel")]
+    engine: EngineArg,
+    /// Steps to run (default: the scene's `steps`).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Energy sampling interval in steps.
+    #[arg(long, default_value_t = 100)]
+    every: u64,
+    /// A progress line on stderr every this many steps (0: none).
+    #[arg(long, default_value_t = 0)]
+    progress: u64,
 }
 
 /// The parameters of a LAMMPS data file given where a scene is expected.
@@ -200,6 +222,15 @@ fn main() -> ExitCode {
             out,
             every,
         } => cli::record(&scene, engine.into(), &out, every),
+        Command::Soak(a) => rapier_dem::app::soak::soak_json(
+            &a.scene,
+            rapier_dem::app::soak::SoakSpec {
+                engine: a.engine.into(),
+                steps: a.steps,
+                every: a.every,
+                progress: a.progress,
+            },
+        ),
     };
     match result {
         Ok(text) => {

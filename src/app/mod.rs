@@ -11,6 +11,7 @@ pub mod record;
 pub mod run;
 pub mod scene;
 pub mod sequence;
+pub mod soak;
 
 #[cfg(feature = "f64")]
 pub mod rapier_f64;
