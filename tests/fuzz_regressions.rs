@@ -133,6 +133,39 @@ fn a_run_whose_time_overflows_is_refused() {
     );
 }
 
+/// fuzz_run: c_n = 1e300 and dt = 2.2e-308 with a rod at 7,301 per time unit: every state
+/// stayed finite, but the damping work ½·dt·(F(n) + F(n+1))·v overflowed in F(n) + F(n+1) and
+/// the kernel engine printed `"w_diss": null` (exit 0). `Simulation::try_steps` now refuses a
+/// pair energy or work tally that is not finite (`KernelError::NonFiniteEnergy`, exit 2).
+#[cfg(feature = "cli")]
+#[test]
+fn an_overflowing_work_tally_is_refused() {
+    let scene = json!({
+        "bodies": [
+            {"center": [0.7047042732794615, 0.0], "mass": 1.0,
+             "rounded_radius": 0.2360478588517719, "vertices": [[-0.025, -0.0], [0.025, 0.0]]},
+            {"center": [0.7383579725243006, 0.0], "mass": 1.0, "rounded_radius": 0.01,
+             "velocity": [0.0, 7301.025025056565], "vertices": [[-0.025, -0.0], [0.025, 0.0]]},
+            {"center": [0.0, 0.0], "mass": 1.0, "rounded_radius": 1.0, "vertices": [[0.0, 0.0]]}
+        ],
+        "dt": 2.2250738585072014e-308,
+        "params": {"c_n": 1e300, "c_t": 1.0, "cutoff": 0.0, "delta_ua": 1.0, "k_n": 1.0,
+                   "k_na": 0.0, "mu": 0.0},
+        "snapshot_every": 1, "steps": 1
+    });
+    let out = cli_ok(
+        "work-overflow",
+        "run",
+        &scene,
+        &["kernel", "rapier", "rapier-f32"],
+    );
+    assert!(
+        out[0].is_none(),
+        "the kernel engine accepted it: {:?}",
+        out[0]
+    );
+}
+
 /// The same failure through the kernel API: a body given far outside a periodic box (a user's
 /// unwrapped pose, 1e300 or 1e6 periods away) costs no more than a body in it, and a
 /// simulation whose body jumps by 1e6 periods in one step wraps it back into the box.

@@ -17,6 +17,15 @@ pub enum KernelError {
         /// The step at which it was found.
         step: u64,
     },
+    /// The pair energy or a work tally is not finite although every state is (the
+    /// coefficients or the state overflow them).
+    #[error("the {what} is not finite at step {step} (the coefficients or the state overflow)")]
+    NonFiniteEnergy {
+        /// `pair energy`, `work of the j_a excess` or `work of damping and friction`.
+        what: &'static str,
+        /// The step at which it was found.
+        step: u64,
+    },
     /// A per-body list of the wrong length.
     #[error("{what}: {got} given for {expected} bodies (one per body)")]
     Length {

@@ -426,11 +426,32 @@ impl Simulation {
     /// state is checked, and the lowest-index body whose state is non-finite at the first
     /// step where any is reported ([`KernelError::NonFinite`], with that step; the step is
     /// completed, so [`Self::state`] shows it). Bit for bit the same steps as
-    /// [`Self::steps`] otherwise; the check is one pass over the state per step.
+    /// [`Self::steps`] otherwise; the check is one pass over the state per step. After the
+    /// steps, a pair energy or work tally that overflowed is [`KernelError::NonFiniteEnergy`].
     pub fn try_steps(&mut self, n: u64) -> Result<(), KernelError> {
         self.check_finite()?;
         let pool = self.field.pool();
-        super::par::in_pool_awake(pool.as_deref(), || self.steps_checked(n, true))
+        super::par::in_pool_awake(pool.as_deref(), || self.steps_checked(n, true))?;
+        self.check_energies()
+    }
+
+    /// `Ok` if the pair energy and the work tallies are finite, else
+    /// [`KernelError::NonFiniteEnergy`]: finite states whose energy or work overflows (a
+    /// non-finite value stays so, so a check after the steps finds it).
+    fn check_energies(&self) -> Result<(), KernelError> {
+        for (what, v) in [
+            ("pair energy", self.energy),
+            ("work of the j_a excess", self.work.w_ja),
+            ("work of damping and friction", self.work.w_diss),
+        ] {
+            if !v.is_finite() {
+                return Err(KernelError::NonFiniteEnergy {
+                    what,
+                    step: self.step,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The first body whose position, angle, velocity or angular velocity is not finite, and

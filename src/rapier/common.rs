@@ -138,6 +138,7 @@ impl From<KernelError> for DemError {
             KernelError::Coeff(c) => DemError::Coeff(c),
             KernelError::History(h) => DemError::History(h),
             KernelError::Body { source, .. } => DemError::Body(source),
+            KernelError::NonFiniteEnergy { what, step } => DemError::NonFiniteEnergy { what, step },
             e => DemError::Kernel(e),
         }
     }
