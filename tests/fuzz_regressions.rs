@@ -166,6 +166,38 @@ fn an_overflowing_work_tally_is_refused() {
     );
 }
 
+/// CI's fuzz_run (seed 1798067242771916686, round 249, a clock seed then): a huge square and a
+/// rod with delta_ua = dt = 1e-300. Every state stayed finite, but the work of the j_a excess
+/// overflowed to a non-finite value and the kernel engine printed `"w_ja": null` with exit 0.
+/// Refused since `Simulation::try_steps` checks the tallies (as above); every engine exits 2.
+#[cfg(feature = "cli")]
+#[test]
+fn an_overflowing_j_a_work_is_refused() {
+    let h = 54345.06900856085;
+    let scene = json!({
+        "bodies": [
+            {"center": [0.0, 0.0], "mass": 0.001214942789495901, "rounded_radius": 0.01,
+             "vertices": [[-h, -h], [h, -h], [h, h], [-h, h]]},
+            {"center": [0.0, -1.2994913287781606], "mass": 1.0, "rounded_radius": 0.01,
+             "vertices": [[-0.6676778094687366, -0.0], [0.6676778094687366, 0.0]]}
+        ],
+        "dt": 1e-300,
+        "params": {"c_n": 1.0, "c_t": 1.0, "cutoff": 0.0, "delta_ua": 1e-300, "k_n": 1.0,
+                   "k_na": 0.00988794320688091, "mu": 0.0},
+        "snapshot_every": 1, "steps": 1
+    });
+    let out = cli_ok(
+        "ja-work-overflow",
+        "run",
+        &scene,
+        &["kernel", "rapier", "rapier-f32"],
+    );
+    assert!(
+        out.iter().all(Option::is_none),
+        "an engine accepted it: {out:?}"
+    );
+}
+
 /// The same failure through the kernel API: a body given far outside a periodic box (a user's
 /// unwrapped pose, 1e300 or 1e6 periods away) costs no more than a body in it, and a
 /// simulation whose body jumps by 1e6 periods in one step wraps it back into the box.

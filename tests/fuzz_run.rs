@@ -13,7 +13,7 @@
 //! (a blow-up is refused, naming the body); never a panic, a signal or a hang.
 //!
 //! `RAPIER_DEM_FUZZ_SECONDS` sets the budget (default a few seconds), `RAPIER_DEM_FUZZ_SEED` the
-//! seed; a failure prints the minimal scene and writes it under `target/fuzz-failures/`.
+//! seed (fixed by default, `clock` explores); a failure prints the minimal scene and writes it under `target/fuzz-failures/`.
 
 #[path = "common/fuzz.rs"]
 mod fuzz;

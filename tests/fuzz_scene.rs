@@ -11,7 +11,7 @@
 //! force per body), or exit 2 with one error line on stderr; never a panic, a signal or a hang.
 //!
 //! `RAPIER_DEM_FUZZ_SECONDS` sets the budget (default a few seconds), `RAPIER_DEM_FUZZ_SEED` the
-//! seed; a failure prints the minimal input (shrunk by proptest) and writes it under
+//! seed (fixed by default, `clock` explores); a failure prints the minimal input (shrunk by proptest) and writes it under
 //! `target/fuzz-failures/`.
 
 #[path = "common/fuzz.rs"]
