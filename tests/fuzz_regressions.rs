@@ -394,6 +394,86 @@ mod stage {
         );
     }
 
+    /// fuzz_stage: two rectangles under the corrected law with δ_ua = 2.2e-308 (the smallest
+    /// normal f64): j_a = δ_a/(2·δ_ua) ≈ 1e307, so the applied contacts' cohesive term
+    /// j_a·f_c overflowed. The grain forces stayed finite and `evaluate` returned `Ok`, but
+    /// `contacts()` reported a normal force of (−inf, inf): the record multiplied the
+    /// overflowing scalar f_e + j_a·f_c by n, where the applied force is n·f_e + (n·f_c)·j_a.
+    /// The record now uses the applied expression, and an evaluation whose records hold a
+    /// non-finite number (here the scalar law) is refused.
+    #[test]
+    fn a_contact_whose_cohesive_term_overflows_is_an_error() {
+        let mut w = World::new(1e-4, Vector::new(0.0, -9.81));
+        let style = PairStyle {
+            c_n: 0.0,
+            c_t: 0.0,
+            mu: 0.0,
+            delta_ua: f64::MIN_POSITIVE,
+            cutoff: 0.11375418343166112,
+        };
+        let mut dem = DemStage::with_table(
+            Model::Fraige,
+            style,
+            CoeffTable::new(
+                1,
+                PairCoeff {
+                    k_n: 10.0,
+                    k_na: 19.711942186420593,
+                },
+            ),
+            DemSettings::default(),
+        );
+        for (size, at, rot) in [
+            (
+                (0.3583998627882551, 0.9424727980558862, 0.0925698241170596),
+                (-2.4088614891947597, -1.3222545258019072),
+                1.901652634874074,
+            ),
+            (
+                (0.9690457083533089, 1.4792260718191557, 0.02640666303313976),
+                (-2.824760492045628, -1.3306721543259632),
+                2.227319961471673,
+            ),
+        ] {
+            let b = RigidBodyBuilder::dynamic()
+                .translation(Vector::new(at.0, at.1))
+                .rotation(rot);
+            let shape = RoundedPolygon::rectangle(size.0, size.1, size.2).unwrap();
+            dem.insert_body(
+                &mut w.bodies,
+                &mut w.colliders,
+                b,
+                DemCollider::new(shape, 0.1),
+            )
+            .unwrap();
+        }
+        let r = dem.evaluate(&w.bodies);
+        assert!(
+            matches!(
+                r,
+                Err(DemError::NonFiniteEnergy {
+                    what: "contact force",
+                    step: 0
+                })
+            ),
+            "{r:?}"
+        );
+        // What was applied is what is reported: without records (`record_contacts` off) the
+        // forces, 1.7e308, are finite and the evaluation stands.
+        let settings = DemSettings {
+            record_contacts: false,
+            ..DemSettings::default()
+        };
+        dem.set_settings(settings).unwrap();
+        dem.evaluate(&w.bodies).unwrap();
+        let f = dem.forces().unwrap();
+        assert!(
+            (f.force[0].x + 1.7023691849757757e308).abs() < 1e294,
+            "{:?}",
+            f.force
+        );
+    }
+
     /// fuzz_stage: a grain spun to 1e308 rad per time unit by the user: the Richardson
     /// rotation update gave a NaN rotation and the step returned `Ok`. A step now checks the
     /// states it leaves.

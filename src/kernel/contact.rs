@@ -54,6 +54,23 @@ pub struct ContactRecord {
     pub shift: [i32; 2],
 }
 
+impl ContactRecord {
+    /// Whether every number of the record is finite (a record of finite forces can still
+    /// hold an overflowing scalar law, e.g. j_a·f_c with δ_ua near zero).
+    pub fn is_finite(&self) -> bool {
+        let v = |v: Vector2<f64>| v.x.is_finite() && v.y.is_finite();
+        v(self.point_a)
+            && v(self.point_b)
+            && self.separation.is_finite()
+            && self.normal_law.is_finite()
+            && v(self.force_normal)
+            && v(self.force_tangential)
+            && v(self.spring)
+            && v(self.normal)
+            && v(self.point)
+    }
+}
+
 /// The point midway between two rounded surfaces: core points `p_a`, `p_b` with rounding radii
 /// `r_a`, `r_b`, unit normal `n` from b toward a.
 #[inline]

@@ -620,8 +620,10 @@ fn contact_record(
         point_b: c.x_e,
         separation: c.separation,
         normal_law: f_law,
+        // The applied force's own expression (`contact_force`): n·f_e + (n·f_c)·j_a, so the
+        // record is that force bit for bit.
         force_normal: if applied {
-            c.n * f_law
+            c.n * c.fe + c.n * c.fc * j_a
         } else {
             Vector2::zeros()
         },

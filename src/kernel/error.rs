@@ -21,7 +21,8 @@ pub enum KernelError {
     /// coefficients or the state overflow them).
     #[error("the {what} is not finite at step {step} (the coefficients or the state overflow)")]
     NonFiniteEnergy {
-        /// `pair energy`, `work of the j_a excess` or `work of damping and friction`.
+        /// `pair energy`, `work of the j_a excess`, `work of damping and friction` or `contact
+        /// force` (a recorded contact with a non-finite number).
         what: &'static str,
         /// The step at which it was found.
         step: u64,

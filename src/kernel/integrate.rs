@@ -435,9 +435,10 @@ impl Simulation {
         self.check_energies()
     }
 
-    /// `Ok` if the pair energy and the work tallies are finite, else
-    /// [`KernelError::NonFiniteEnergy`]: finite states whose energy or work overflows (a
-    /// non-finite value stays so, so a check after the steps finds it).
+    /// `Ok` if the pair energy, the work tallies and the recorded contacts (those of the last
+    /// evaluation, the ones a caller reads) are finite, else [`KernelError::NonFiniteEnergy`]:
+    /// finite states whose energy, work or contact law overflows (a non-finite tally stays
+    /// so, so a check after the steps finds it).
     fn check_energies(&self) -> Result<(), KernelError> {
         for (what, v) in [
             ("pair energy", self.energy),
@@ -450,6 +451,12 @@ impl Simulation {
                     step: self.step,
                 });
             }
+        }
+        if !self.field.forces().contacts.iter().all(|c| c.is_finite()) {
+            return Err(KernelError::NonFiniteEnergy {
+                what: "contact force",
+                step: self.step,
+            });
         }
         Ok(())
     }

@@ -73,7 +73,8 @@ pub enum DemError {
     /// overlaps or velocities overflow) although every force is; nothing was applied.
     #[error("the {what} is not finite at step {step} (the coefficients or the state overflow)")]
     NonFiniteEnergy {
-        /// `pair energy`, `work of the j_a excess` or `work of damping and friction`.
+        /// `pair energy`, `work of the j_a excess`, `work of damping and friction` or `contact
+        /// force` (a recorded contact with a non-finite number).
         what: &'static str,
         /// Steps taken by the stage when it was found.
         step: u64,

@@ -126,6 +126,13 @@ impl DemStage {
                 self.evaluated = false;
                 return Err(overflow("pair energy"));
             }
+            // Finite forces can come with an overflowing scalar law in a contact record
+            // (j_a·f_c with δ_ua near zero): `contacts()` would report it.
+            if !f.contacts.iter().all(|c| c.is_finite()) {
+                self.fresh = false;
+                self.evaluated = false;
+                return Err(overflow("contact force"));
+            }
             // Rapier's velocities are the half-step ones, v(n−½), as the tallies need.
             if self.pending_dt > 0.0 {
                 let entries = &self.entries;
