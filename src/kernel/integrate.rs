@@ -436,29 +436,25 @@ impl Simulation {
     }
 
     /// `Ok` if the pair energy, the work tallies and the recorded contacts (those of the last
-    /// evaluation, the ones a caller reads) are finite, else [`KernelError::NonFiniteEnergy`]:
-    /// finite states whose energy, work or contact law overflows (a non-finite tally stays
-    /// so, so a check after the steps finds it).
+    /// evaluation, the ones a caller reads) are finite, in that order, else
+    /// [`KernelError::NonFiniteEnergy`]: finite states whose energy, work or contact law
+    /// overflows.
     fn check_energies(&self) -> Result<(), KernelError> {
-        for (what, v) in [
-            ("pair energy", self.energy),
-            ("work of the j_a excess", self.work.w_ja),
-            ("work of damping and friction", self.work.w_diss),
-        ] {
-            if !v.is_finite() {
-                return Err(KernelError::NonFiniteEnergy {
-                    what,
-                    step: self.step,
-                });
-            }
-        }
-        if !self.field.forces().contacts.iter().all(|c| c.is_finite()) {
-            return Err(KernelError::NonFiniteEnergy {
-                what: "contact force",
+        let what = if self.energy.is_finite() {
+            // (The last evaluation's energy is `self.energy`: its check finds nothing new.)
+            self.work
+                .non_finite()
+                .or_else(|| self.field.forces().non_finite_total())
+        } else {
+            Some("pair energy")
+        };
+        match what {
+            None => Ok(()),
+            Some(what) => Err(KernelError::NonFiniteEnergy {
+                what,
                 step: self.step,
-            });
+            }),
         }
-        Ok(())
     }
 
     /// The first body whose position, angle, velocity or angular velocity is not finite, and

@@ -41,6 +41,19 @@ impl Forces {
         }
     }
 
+    /// What of the totals is not finite although the forces may be: `pair energy`, or
+    /// `contact force` (a record holding a non-finite number, e.g. an overflowing j_a·f_c);
+    /// `None` if both are finite. The kernel and the Rapier stage refuse such an evaluation.
+    pub fn non_finite_total(&self) -> Option<&'static str> {
+        if !self.energy.is_finite() {
+            Some("pair energy")
+        } else if !self.contacts.iter().all(|c| c.is_finite()) {
+            Some("contact force")
+        } else {
+            None
+        }
+    }
+
     /// Heap bytes held (the per-body arrays and the contact list).
     pub(super) fn heap_bytes(&self) -> usize {
         use crate::kernel::par::heap_bytes as h;
@@ -78,6 +91,19 @@ impl WorkTally {
         self.w_ja.is_finite()
             && self.w_diss.is_finite()
             && self.prev.iter().flatten().all(|x| x.is_finite())
+    }
+
+    /// The first tally that is not finite (`work of the j_a excess`, `work of damping and
+    /// friction`), or `None`: a non-finite tally stays so, so one check after many steps
+    /// finds it.
+    pub fn non_finite(&self) -> Option<&'static str> {
+        if !self.w_ja.is_finite() {
+            Some("work of the j_a excess")
+        } else if !self.w_diss.is_finite() {
+            Some("work of damping and friction")
+        } else {
+            None
+        }
     }
 
     /// Number of bodies with previous-step terms.

@@ -138,27 +138,15 @@ impl DemStage {
         };
         // A state the user made non-finite (a velocity set before the first step, ...) or
         // that overflows in the synchronisation is an error, not NaN in the output.
-        let finite2 = |v: Vector2<f64>| v.x.is_finite() && v.y.is_finite();
-        let bad = if !finite2(state.center) {
-            Some("position")
-        } else if !state.theta.is_finite() {
-            Some("rotation")
-        } else if !finite2(state.velocity) {
-            Some("velocity")
-        } else if !state.omega.is_finite() {
-            Some("angular velocity")
-        } else {
-            None
-        };
-        match bad {
-            Some(what) => Err(DemError::NonFinite {
-                index: k,
-                body: raw_body(e.handle.body),
-                what,
-                step: self.steps,
-            }),
-            None => Ok(state),
-        }
+        super::step::check_grain_state(
+            k,
+            e.handle.body,
+            self.steps,
+            state.center,
+            state.theta.is_finite(),
+            Some((state.velocity, state.omega)),
+        )?;
+        Ok(state)
     }
 
     /// Synchronised states of all grains into `out` (cleared first; reuses its capacity), from

@@ -61,26 +61,16 @@ impl DemStage {
                     omega: to64(rb.angvel()),
                 }
             };
-            let finite2 = |v: Vector2<f64>| v.x.is_finite() && v.y.is_finite();
-            let bad = if !finite2(pose.center) {
-                Some("position")
-            } else if !finite2(pose.rot) {
-                Some("rotation")
-            } else if !finite2(twist.velocity) {
-                Some("velocity")
-            } else if !twist.omega.is_finite() {
-                Some("angular velocity")
-            } else {
-                None
-            };
-            if let Some(what) = bad {
+            if let Err(err) = check_grain_state(
+                k,
+                e.handle.body,
+                self.steps,
+                pose.center,
+                pose.rot.x.is_finite() && pose.rot.y.is_finite(),
+                Some((twist.velocity, twist.omega)),
+            ) {
                 self.fresh = false;
-                return Err(DemError::NonFinite {
-                    index: k,
-                    body: raw_body(e.handle.body),
-                    what,
-                    step: self.steps,
-                });
+                return Err(err);
             }
             same &= self.poses[k] == pose && self.twists[k] == twist;
             self.poses[k] = pose;
@@ -92,7 +82,7 @@ impl DemStage {
         if let Some(field) = self.field.as_mut() {
             field.history_dt = self.pending_dt;
             let f = field.compute(&self.poses, &self.twists);
-            let bad = f
+            let bad_grain = f
                 .force
                 .iter()
                 .zip(&f.torque)
@@ -106,56 +96,41 @@ impl DemStage {
                         None
                     }
                 });
-            if let Some((index, what)) = bad {
-                // Nothing is applied: the next evaluation computes again.
-                self.fresh = false;
-                self.evaluated = false;
-                return Err(DemError::NonFinite {
-                    index,
-                    body: raw_body(self.entries[index].handle.body),
-                    what,
-                    step: self.steps,
-                });
-            }
             let overflow = |what| DemError::NonFiniteEnergy {
                 what,
                 step: self.steps,
             };
-            if !f.energy.is_finite() {
-                self.fresh = false;
-                self.evaluated = false;
-                return Err(overflow("pair energy"));
-            }
-            // Finite forces can come with an overflowing scalar law in a contact record
-            // (j_a·f_c with δ_ua near zero): `contacts()` would report it.
-            if !f.contacts.iter().all(|c| c.is_finite()) {
-                self.fresh = false;
-                self.evaluated = false;
-                return Err(overflow("contact force"));
-            }
-            // Rapier's velocities are the half-step ones, v(n−½), as the tallies need.
-            if self.pending_dt > 0.0 {
+            let refusal = if let Some((index, what)) = bad_grain {
+                Some(DemError::NonFinite {
+                    index,
+                    body: raw_body(self.entries[index].handle.body),
+                    what,
+                    step: self.steps,
+                })
+            } else if let Some(what) = f.non_finite_total() {
+                // Finite forces can come with an overflowing pair energy, or an overflowing
+                // scalar law in a contact record (j_a·f_c with δ_ua near zero).
+                Some(overflow(what))
+            } else if self.pending_dt > 0.0 {
+                // Rapier's velocities are the half-step ones, v(n−½), as the tallies need.
                 let entries = &self.entries;
                 let before = (self.work.w_ja, self.work.w_diss);
-                self.work
-                    .advance(field.forces(), &self.twists, self.pending_dt, |k| {
-                        entries.get(k).is_some_and(|e| e.dynamic)
-                    });
-                let bad = if !self.work.w_ja.is_finite() {
-                    Some("work of the j_a excess")
-                } else if !self.work.w_diss.is_finite() {
-                    Some("work of damping and friction")
-                } else {
-                    None
-                };
-                if let Some(what) = bad {
+                self.work.advance(f, &self.twists, self.pending_dt, |k| {
+                    entries.get(k).is_some_and(|e| e.dynamic)
+                });
+                self.work.non_finite().map(|what| {
                     (self.work.w_ja, self.work.w_diss) = before;
-                    self.fresh = false;
-                    self.evaluated = false;
-                    return Err(overflow(what));
-                }
+                    overflow(what)
+                })
             } else {
-                self.work.start(field.forces());
+                self.work.start(f);
+                None
+            };
+            if let Some(err) = refusal {
+                // Nothing is applied: the next evaluation computes again.
+                self.fresh = false;
+                self.evaluated = false;
+                return Err(err);
             }
             if self.settings.record_contacts {
                 let f = field.forces();
@@ -268,28 +243,17 @@ impl DemStage {
             let Some(rb) = bodies.get(e.handle.body) else {
                 continue;
             };
-            let finite2 = |v: Vector2<f64>| v.x.is_finite() && v.y.is_finite();
             let z = rb.rotation();
-            let what = if !finite2(vec64(rb.translation())) {
-                "position"
-            } else if !(z.re.is_finite() && z.im.is_finite()) {
-                "rotation"
-            } else if rb.is_fixed() {
-                // A fixed grain's velocities are not used (zero to the law).
-                continue;
-            } else if !finite2(vec64(rb.linvel())) {
-                "velocity"
-            } else if !rb.angvel().is_finite() {
-                "angular velocity"
-            } else {
-                continue;
-            };
-            return Err(DemError::NonFinite {
-                index: k,
-                body: raw_body(e.handle.body),
-                what,
-                step: self.steps,
-            });
+            // A fixed grain's velocities are not used (zero to the law).
+            let velocity = (!rb.is_fixed()).then(|| (vec64(rb.linvel()), to64(rb.angvel())));
+            check_grain_state(
+                k,
+                e.handle.body,
+                self.steps,
+                vec64(rb.translation()),
+                z.re.is_finite() && z.im.is_finite(),
+                velocity,
+            )?;
         }
         Ok(())
     }
@@ -405,4 +369,35 @@ pub(super) fn check_gravity(gravity: Vector) -> Result<(), DemError> {
         }
     }
     Ok(())
+}
+
+/// `DemError::NonFinite` for grain `index` (rigid body `body`, at stage step `step`) naming
+/// the first part of its state that is not finite: `position`, `rotation`, `velocity` or
+/// `angular velocity` (`velocity` and ω as `None` for a grain whose velocities are not used).
+pub(super) fn check_grain_state(
+    index: usize,
+    body: super::rapier::dynamics::RigidBodyHandle,
+    step: u64,
+    center: Vector2<f64>,
+    rotation_finite: bool,
+    velocity: Option<(Vector2<f64>, f64)>,
+) -> Result<(), DemError> {
+    let finite2 = |v: Vector2<f64>| v.x.is_finite() && v.y.is_finite();
+    let what = if !finite2(center) {
+        "position"
+    } else if !rotation_finite {
+        "rotation"
+    } else {
+        match velocity {
+            Some((v, _)) if !finite2(v) => "velocity",
+            Some((_, omega)) if !omega.is_finite() => "angular velocity",
+            _ => return Ok(()),
+        }
+    };
+    Err(DemError::NonFinite {
+        index,
+        body: raw_body(body),
+        what,
+        step,
+    })
 }
