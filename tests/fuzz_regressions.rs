@@ -337,19 +337,6 @@ mod stage {
         RoundedPolygon::disk(r).unwrap()
     }
 
-    fn remove(w: &mut World, dem: &mut DemStage, key: impl rapier_dem::rapier::f64::GrainKey) {
-        dem.remove_body(
-            key,
-            &mut w.bodies,
-            &mut w.islands,
-            &mut w.colliders,
-            &mut w.impulse_joints,
-            &mut w.multibody_joints,
-            &mut w.soft_bodies,
-        )
-        .unwrap();
-    }
-
     /// fuzz_stage: a velocity of NaN set by the user before the first step came back from
     /// `state` as `Ok` (before a grain's first step the velocities are Rapier's as given), and
     /// a finite velocity whose kinetic energy overflows gave `energies` an infinite `Ok`. Both
@@ -466,12 +453,16 @@ mod stage {
         };
         dem.set_settings(settings).unwrap();
         dem.evaluate(&w.bodies).unwrap();
+        // Finite, in the overflow regime, and action = −reaction (Newton's third law holds
+        // for the pair's sums: the applied contact forces are finite).
         let f = dem.forces().unwrap();
+        let (f0, f1) = (f.force[0], f.force[1]);
         assert!(
-            (f.force[0].x + 1.7023691849757757e308).abs() < 1e294,
+            f0.x.is_finite() && f0.y.is_finite() && f0.norm() > 1e308,
             "{:?}",
             f.force
         );
+        assert_eq!(f0, -f1);
     }
 
     /// fuzz_stage: a grain spun to 1e308 rad per time unit by the user: the Richardson
@@ -590,8 +581,8 @@ mod stage {
         );
         w.step(&mut dem).unwrap();
         assert_eq!(dem.candidate_pairs().len(), 1);
-        remove(&mut w, &mut dem, a);
-        remove(&mut w, &mut dem, 0usize);
+        w.remove_grain(&mut dem, a).unwrap();
+        w.remove_grain(&mut dem, 0usize).unwrap();
         w.step(&mut dem).unwrap();
         assert!(dem.is_empty() && dem.candidate_pairs().is_empty());
         assert_eq!(dem.forces().map(|f| f.force.len()), Some(0));

@@ -184,17 +184,7 @@ fn remove_body_removes_grain_body_and_colliders() {
     let c = w.grain(&mut dem, disk(0.5), 1.0, Vector::new(1.96, 0.0));
     w.step(&mut dem).unwrap();
     let (nb, nc) = (w.bodies.len(), w.colliders.len());
-    let removed = dem
-        .remove_body(
-            b.collider,
-            &mut w.bodies,
-            &mut w.islands,
-            &mut w.colliders,
-            &mut w.impulse_joints,
-            &mut w.multibody_joints,
-            &mut w.soft_bodies,
-        )
-        .unwrap();
+    let removed = w.remove_grain(&mut dem, b.collider).unwrap();
     assert!(removed.is_dynamic());
     assert_eq!((w.bodies.len(), w.colliders.len()), (nb - 1, nc - 1));
     assert!(!w.bodies.contains(b.body) && w.colliders.get(b.collider).is_none());
@@ -204,15 +194,7 @@ fn remove_body_removes_grain_body_and_colliders() {
         w.step(&mut dem).unwrap();
     }
     assert!(dem.force(a).is_ok() && dem.force(c).is_ok());
-    let again = dem.remove_body(
-        b.body,
-        &mut w.bodies,
-        &mut w.islands,
-        &mut w.colliders,
-        &mut w.impulse_joints,
-        &mut w.multibody_joints,
-        &mut w.soft_bodies,
-    );
+    let again = w.remove_grain(&mut dem, b.body);
     assert!(matches!(again, Err(DemError::NotAGrain(_))));
 }
 

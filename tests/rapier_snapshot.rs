@@ -83,16 +83,7 @@ fn a_restored_world_runs_bitwise_as_the_uninterrupted_one() {
             for n in from..to {
                 if n == 300 {
                     // A grain removed before the save: the snapshot holds the registry as it is.
-                    dem.remove_body(
-                        grains[20].body,
-                        &mut w.bodies,
-                        &mut w.islands,
-                        &mut w.colliders,
-                        &mut w.impulse_joints,
-                        &mut w.multibody_joints,
-                        &mut w.soft_bodies,
-                    )
-                    .unwrap();
+                    w.remove_grain(dem, grains[20].body).unwrap();
                 }
                 w.step(dem).unwrap();
             }

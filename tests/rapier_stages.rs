@@ -84,16 +84,7 @@ fn springs_survive_grains_added_and_removed_out_of_reach() {
                     .unwrap();
                 }
                 if n == 1200 {
-                    dem.remove_body(
-                        early.body,
-                        &mut w.bodies,
-                        &mut w.islands,
-                        &mut w.colliders,
-                        &mut w.impulse_joints,
-                        &mut w.multibody_joints,
-                        &mut w.soft_bodies,
-                    )
-                    .unwrap();
+                    w.remove_grain(&mut dem, early.body).unwrap();
                 }
                 if n == 1800 || n == 2400 {
                     let h: DemHandle = poured.remove(0);
@@ -316,16 +307,7 @@ fn dem_pairs_produce_contact_events() {
         .all(|e| e.collider1() != quiet.collider && e.collider2() != quiet.collider));
     // Removal ends the pair.
     handler.0.lock().unwrap().clear();
-    dem.remove_body(
-        ball.body,
-        &mut w.bodies,
-        &mut w.islands,
-        &mut w.colliders,
-        &mut w.impulse_joints,
-        &mut w.multibody_joints,
-        &mut w.soft_bodies,
-    )
-    .unwrap();
+    w.remove_grain(&mut dem, ball.body).unwrap();
     w.step_with(&mut dem, &handler).unwrap();
     let got = handler.0.lock().unwrap().clone();
     assert_eq!(got.len(), 1, "{got:?}");

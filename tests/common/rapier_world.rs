@@ -71,6 +71,23 @@ impl World {
         self.step_with(dem, &())
     }
 
+    /// `DemStage::remove_body` with this world's sets: the grain `key` and its body go.
+    pub fn remove_grain(
+        &mut self,
+        dem: &mut DemStage,
+        key: impl rapier_dem::rapier::f64::GrainKey,
+    ) -> Result<RigidBody, DemError> {
+        dem.remove_body(
+            key,
+            &mut self.bodies,
+            &mut self.islands,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+        )
+    }
+
     /// A grain of `shape` and mass `m` at `at`, dynamic.
     pub fn grain(
         &mut self,
