@@ -198,14 +198,6 @@ fn checkpointing(long: &LongRun, digest: u64, engine: &str) -> Result<Checkpoint
     })
 }
 
-fn engine_name(engine: Engine) -> &'static str {
-    match engine {
-        Engine::Kernel => "kernel",
-        Engine::Rapier => "rapier",
-        Engine::RapierF32 => "rapier-f32",
-    }
-}
-
 /// A run's failure as a CLI error naming the file (and the body of a blow-up).
 fn run_failure(path: &str, e: RunFailure) -> CliError {
     match e {
@@ -227,7 +219,7 @@ pub fn run(
 ) -> Result<String, CliError> {
     let scene = load_input(path, inputs, true)?;
     let spec = scene.run_spec(path)?;
-    let name = engine_name(engine);
+    let name = engine.name();
     let ck = checkpointing(long, run_identity(path, inputs, name, &spec), name)?;
     let threads = long.threads.unwrap_or(1);
     #[cfg(any(feature = "f64", feature = "f32"))]
@@ -344,7 +336,7 @@ pub fn record(
     use super::record::{record_scene, RecordRun};
     let scene = Scene::from_path(path)?;
     let spec = scene.run_spec(path)?;
-    let name = engine_name(engine);
+    let name = engine.name();
     let mut id = RunIdentity::default();
     id.add("verb", b"record")
         .add(
@@ -373,10 +365,7 @@ pub fn record(
 
 /// Peak resident memory of this process in bytes (Linux `VmHWM`), if known.
 pub fn peak_memory_bytes() -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
+    crate::app::soak::resident_kb().map(|(_, peak_kb)| peak_kb * 1024)
 }
 
 /// `rapier-dem bench SCENE.json --engine kernel|rapier|rapier-f32 [--threads N] [--steps S]`:
@@ -468,11 +457,7 @@ pub fn bench(
     let peak = peak_memory_bytes();
     let mut out = String::new();
     use std::fmt::Write;
-    let name = match engine {
-        Engine::Kernel => "kernel",
-        Engine::Rapier => "rapier",
-        Engine::RapierF32 => "rapier-f32",
-    };
+    let name = engine.name();
     let _ = writeln!(
         out,
         "scene: {path} ({n} bodies, model {})",

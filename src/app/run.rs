@@ -18,6 +18,17 @@ pub enum Engine {
     RapierF32,
 }
 
+impl Engine {
+    /// The name the CLI gives it (`--engine`): `kernel`, `rapier`, `rapier-f32`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Kernel => "kernel",
+            Engine::Rapier => "rapier",
+            Engine::RapierF32 => "rapier-f32",
+        }
+    }
+}
+
 /// Forces output of one body.
 #[derive(Debug, Clone, Copy, Serialize, serde::Deserialize, PartialEq)]
 pub struct BodyForce {

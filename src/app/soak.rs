@@ -302,11 +302,7 @@ pub fn soak(path: &str, spec: SoakSpec) -> Result<SoakReport, CliError> {
     let (end_kb, peak_kb) = resident_kb().unwrap_or((0, 0));
     let step_1000_kb = rss_1000.unwrap_or(end_kb);
     let scale = s0[0] + s0[1].abs() + pe_g_change;
-    let name = match spec.engine {
-        Engine::Kernel => "kernel",
-        Engine::Rapier => "rapier",
-        Engine::RapierF32 => "rapier-f32",
-    };
+    let name = spec.engine.name();
     Ok(SoakReport {
         engine: name,
         scene: path.to_string(),
