@@ -465,6 +465,12 @@ impl World {
         (!self.grains.is_empty()).then(|| self.grains[i.index(self.grains.len())])
     }
 
+    /// The rigid body of a picked grain, if the set still holds it.
+    fn grain_body_mut(&mut self, i: &Index) -> Option<&mut RigidBody> {
+        let h = self.pick_grain(i)?;
+        self.bodies.get_mut(h.body)
+    }
+
     fn pick_body(&self, i: &Index) -> Option<RigidBodyHandle> {
         (!self.handles.is_empty()).then(|| self.handles[i.index(self.handles.len())])
     }
@@ -745,28 +751,19 @@ impl World {
                 }
             },
             Op::Force { target, f, t } => {
-                let Some(h) = self.pick_grain(target) else {
-                    return Ok(());
-                };
-                if let Some(rb) = self.bodies.get_mut(h.body) {
+                if let Some(rb) = self.grain_body_mut(target) {
                     rb.add_force(Vector::new(f.0, f.1), true);
                     rb.add_torque(*t, true);
                 }
             }
             Op::Kick { target, v, w } => {
-                let Some(h) = self.pick_grain(target) else {
-                    return Ok(());
-                };
-                if let Some(rb) = self.bodies.get_mut(h.body) {
+                if let Some(rb) = self.grain_body_mut(target) {
                     rb.set_linvel(Vector::new(v.0, v.1), true);
                     rb.set_angvel(*w, true);
                 }
             }
             Op::Teleport { target, at, rot } => {
-                let Some(h) = self.pick_grain(target) else {
-                    return Ok(());
-                };
-                if let Some(rb) = self.bodies.get_mut(h.body) {
+                if let Some(rb) = self.grain_body_mut(target) {
                     rb.set_translation(Vector::new(at.0, at.1), true);
                     if let Some(a) = rot {
                         rb.set_rotation(Rotation::new(*a), true);
@@ -774,10 +771,7 @@ impl World {
                 }
             }
             Op::BodyType { target, kind } => {
-                let Some(h) = self.pick_grain(target) else {
-                    return Ok(());
-                };
-                if let Some(rb) = self.bodies.get_mut(h.body) {
+                if let Some(rb) = self.grain_body_mut(target) {
                     let t = match kind {
                         0 => RigidBodyType::Dynamic,
                         1 => RigidBodyType::Fixed,
